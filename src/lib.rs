@@ -32,6 +32,8 @@
 //!   the one `.81S` encoder), and [`sonar::recon`], shape-from-shading to depth points.
 //! - [`nav`]: DVL records, decoders [`nav::pd0`] and [`nav::wrz`], and [`nav::track`]
 //!   (dead reckoning, GPS fixes, pose interpolation).
+//! - [`fusion`]: sonar + DVL + GPS → depth points as a stream ([`fusion::DepthStream`]), one
+//!   path for `recon`, the daemon and replay.
 //! - [`stream`]: the sans-IO decoder framework (push bytes, pull records, drop counts).
 //! - [`link`]: the MAVLink side — [`link::dialect`] (generated), [`link::codec`] (framing,
 //!   signing), [`link::peer`] (heartbeats), [`link::mission`] (dives → items),
@@ -62,6 +64,7 @@ pub mod cli;
 pub mod config;
 pub mod csvtext;
 pub mod error;
+pub mod fusion;
 pub mod geo;
 pub mod gp;
 pub mod grid;

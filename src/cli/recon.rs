@@ -6,10 +6,10 @@ use std::path::{Path, PathBuf};
 use anyhow::{bail, Context};
 
 use crate::config::Config;
+use crate::fusion::{merge_by_time, DepthStream, NavSource};
 use crate::geo::{LatLon, LocalFrame};
-use crate::nav::{DvlRecord, GpsFix, Pose, Track};
+use crate::nav::DvlRecord;
 use crate::points::{write_points_csv, DepthPoint};
-use crate::sonar::recon::{dvl_anchors, Reconstructor};
 use crate::sonar::Ping;
 use crate::stream::{Decoder, DropCounts};
 
@@ -214,11 +214,8 @@ pub fn run(args: Args, cfg: &Config) -> anyhow::Result<()> {
         }
     };
     let frame = LocalFrame::new(origin);
-    let mut recon = Reconstructor::new(rc.clone(), frame);
     let mut points: Vec<DepthPoint> = Vec::new();
-    let mut no_nav = 0u64;
-
-    match (&args.dvl, args.dvl_format) {
+    let stream = match (&args.dvl, args.dvl_format) {
         (Some(path), Some(dfmt)) => {
             let dvl = decode_dvl(path, dfmt)?;
             report_input(
@@ -245,69 +242,36 @@ pub fn run(args: Args, cfg: &Config) -> anyhow::Result<()> {
                 _ => bail!("{}: no DVL records could be decoded (dropped: {})", path.display(), dvl.drops),
             }
             println!("nav: dead reckoning from the DVL, started at the first ping's position");
-            let mut track = Track::new(rc.nav.clone(), frame);
-            let mut j = 0;
-            let mut started = false;
-            for ping in &pings {
-                if !started {
-                    // Only the position is needed to start: .81S records carry no depth
-                    // (the DVL reports it).
-                    if let (Some(lat), Some(lon)) = (ping.nav.lat, ping.nav.lon) {
-                        if lat.is_finite() && lon.is_finite() && !(lat == 0.0 && lon == 0.0) {
-                            track.push_fix(&GpsFix {
-                                t_us: ping.t_us,
-                                lat,
-                                lon,
-                                h_acc: Some(rc.sonar_nav_std),
-                            });
-                            started = true;
-                        }
-                    }
-                }
-                // Feed DVL up to a little past the ping so its pose is interpolated.
-                let horizon = ping.t_us + 1_000_000;
-                while j < recs.len() && recs[j].t_us <= horizon {
-                    if started {
-                        let mut rec = recs[j];
-                        attitude_from_sonar(&mut rec, &pings);
-                        track.push_dvl(&rec);
-                    }
-                    j += 1;
-                }
-                let Some(mut pose) = started.then(|| track.pose_at(ping.t_us)).flatten() else {
-                    no_nav += 1;
-                    continue;
-                };
-                fill_from_ping(&mut pose, ping);
-                let near = nearest_in_time(&recs, |r| r.t_us, ping.t_us, 500_000, |_| true);
-                let anchors = near.map(|r| dvl_anchors(rc, r, &pose)).unwrap_or_default();
-                recon.push_ping_into(ping, &pose, &anchors, &mut points);
+            let mut stream = DepthStream::new(rc.clone(), frame, NavSource::Dvl);
+            for input in merge_by_time(pings, recs) {
+                stream.push(input, &mut points);
             }
-            let ts = track.stats();
+            stream.finish(&mut points);
+            let ts = stream.track().stats();
             println!(
                 "dvl: {} velocities used; no velocity {}, unusable frame {}, gaps {}, out of order {}",
                 ts.dvl_used, ts.no_velocity, ts.unusable_frame, ts.gaps, ts.out_of_order
             );
+            stream
         }
         _ => {
             println!("nav: from the sonar records");
-            for ping in &pings {
-                match recon.pose_from_ping(ping) {
-                    Some(pose) => recon.push_ping_into(ping, &pose, &[], &mut points),
-                    None => no_nav += 1,
-                }
+            let mut stream = DepthStream::new(rc.clone(), frame, NavSource::SonarRecords);
+            for ping in pings {
+                stream.push_ping(ping, &mut points);
             }
+            stream.finish(&mut points);
+            stream
         }
-    }
-    recon.finish(&mut points);
+    };
     write_points_csv(&args.out, &points)?;
 
-    let st = recon.stats();
+    let st = stream.recon_stats();
     println!(
         "pings: {} in, {} used; dropped: no navigation {}, bad geometry {}, no altitude {}, nadir mismatch {}, no beam pattern {}",
-        pings.len(),
+        stream.stats().pings_in,
         st.pings_used,
-        no_nav,
+        stream.stats().no_navigation,
         st.dropped_bad_geometry,
         st.dropped_no_altitude,
         st.dropped_nadir_mismatch,
@@ -345,55 +309,6 @@ pub fn run(args: Args, cfg: &Config) -> anyhow::Result<()> {
         );
     }
     Ok(())
-}
-
-/// DVL-mode poses lack what only the sonar record or its vehicle knows: take depth and (if
-/// the DVL gave none) altitude from the ping's own navigation.
-fn fill_from_ping(pose: &mut Pose, ping: &Ping) {
-    if let Some(d) = ping.nav.depth {
-        pose.depth = d;
-    }
-    if pose.altitude.is_none() {
-        pose.altitude = ping.nav.altitude.filter(|a| *a > 0.0);
-    }
-}
-
-/// A DVL without a compass (the Water Linked A50 reports body velocities only): take heading
-/// and attitude from the sonar record nearest in time (the vehicle's own, within 1 s).
-fn attitude_from_sonar(rec: &mut DvlRecord, pings: &[Ping]) {
-    if rec.heading.is_some() {
-        return;
-    }
-    let near = nearest_in_time(
-        pings,
-        |p| p.t_us,
-        rec.t_us,
-        1_000_000,
-        |p| p.nav.heading.is_some(),
-    );
-    if let Some(p) = near {
-        rec.heading = p.nav.heading;
-        rec.pitch = rec.pitch.or(p.nav.pitch);
-        rec.roll = rec.roll.or(p.nav.roll);
-    }
-}
-
-/// Of the two items either side of `t_us` in `items` (sorted by `time`), the nearest that
-/// `keep` accepts, if within `within_us`.
-fn nearest_in_time<T>(
-    items: &[T],
-    time: impl Fn(&T) -> u64,
-    t_us: u64,
-    within_us: u64,
-    keep: impl Fn(&T) -> bool,
-) -> Option<&T> {
-    let i = items.partition_point(|x| time(x) < t_us);
-    [i.checked_sub(1), Some(i)]
-        .into_iter()
-        .flatten()
-        .filter_map(|k| items.get(k))
-        .filter(|x| time(x).abs_diff(t_us) <= within_us && keep(x))
-        .min_by_key(|x| time(x).abs_diff(t_us))
 }
 
 fn decode_dvl(path: &Path, fmt: DvlFormat) -> anyhow::Result<Decoded<DvlRecord>> {
