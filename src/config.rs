@@ -15,6 +15,9 @@ pub struct Config {
     pub plan: crate::plan::PlanConfig,
     pub recon: crate::sonar::ReconConfig,
     pub link: crate::link::LinkConfig,
+    pub mission: crate::mission::MissionConfig,
+    pub policy: crate::policy::PolicyConfig,
+    pub ports: crate::mission::PortsConfig,
 }
 
 impl Config {
@@ -49,6 +52,9 @@ impl Config {
         self.plan.validate()?;
         self.recon.validate()?;
         self.link.validate()?;
+        self.mission.validate()?;
+        self.policy.validate()?;
+        self.ports.validate()?;
         Ok(())
     }
 }

@@ -163,6 +163,26 @@ pub trait Decoder {
     }
 }
 
+/// A boxed decoder decodes like the one inside (format chosen at run time).
+impl<D: Decoder + ?Sized> Decoder for Box<D> {
+    type Record = D::Record;
+    fn push(&mut self, bytes: &[u8]) {
+        (**self).push(bytes)
+    }
+    fn next_record(&mut self) -> Option<D::Record> {
+        (**self).next_record()
+    }
+    fn finish(&mut self) {
+        (**self).finish()
+    }
+    fn drops(&self) -> &DropCounts {
+        (**self).drops()
+    }
+    fn buffered(&self) -> usize {
+        (**self).buffered()
+    }
+}
+
 /// A [`Decoder`] for any [`Format`]: the buffer, resynchronisation and drop accounting.
 #[derive(Debug, Default)]
 pub struct Framed<F: Format> {

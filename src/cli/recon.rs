@@ -13,22 +13,7 @@ use crate::points::{write_points_csv, DepthPoint};
 use crate::sonar::Ping;
 use crate::stream::{Decoder, DropCounts};
 
-#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
-pub enum SonarFormat {
-    /// eXtended Triton Format.
-    Xtf,
-    /// Imagenex SportScan `.81S` file.
-    #[value(name = "81s")]
-    S81,
-}
-
-#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
-pub enum DvlFormat {
-    /// Teledyne RDI PD0 binary ensembles.
-    Pd0,
-    /// Water Linked A50 `wrz` sentences.
-    Wrz,
-}
+pub use crate::formats::{DvlFormat, SonarFormat};
 
 #[derive(Debug, clap::Args)]
 pub struct Args {
@@ -59,17 +44,6 @@ struct Decoded<R> {
     records: Vec<R>,
     drops: DropCounts,
     read_error: Option<std::io::Error>,
-}
-
-impl<R> Decoded<R> {
-    /// The same input report over records mapped (or dropped) by `f`.
-    fn filter_map<S>(self, f: impl FnMut(R) -> Option<S>) -> Decoded<S> {
-        Decoded {
-            records: self.records.into_iter().filter_map(f).collect(),
-            drops: self.drops,
-            read_error: self.read_error,
-        }
-    }
 }
 
 /// Stream a file through a decoder in 64 KiB chunks; a read error keeps what came before.
@@ -123,10 +97,7 @@ fn sonar_format_of(path: &Path, given: Option<SonarFormat>) -> anyhow::Result<So
 }
 
 fn decode_sonar(path: &Path, fmt: SonarFormat) -> anyhow::Result<Decoded<Ping>> {
-    match fmt {
-        SonarFormat::Xtf => decode_file(path, crate::sonar::xtf::XtfDecoder::xtf()),
-        SonarFormat::S81 => decode_file(path, crate::sonar::s81::S81Decoder::s81()),
-    }
+    decode_file(path, fmt.decoder())
 }
 
 /// Report what a decoder dropped and whether the file ended early; never fatal by itself.
@@ -312,18 +283,5 @@ pub fn run(args: Args, cfg: &Config) -> anyhow::Result<()> {
 }
 
 fn decode_dvl(path: &Path, fmt: DvlFormat) -> anyhow::Result<Decoded<DvlRecord>> {
-    use crate::nav::wrz::WlReport;
-    Ok(match fmt {
-        DvlFormat::Pd0 => {
-            decode_file(path, crate::nav::pd0::Pd0Decoder::pd0())?.filter_map(|e| Some(e.dvl))
-        }
-        // Velocity reports only; transducer and dead-reckoned position reports are
-        // not used by the track (it keeps its own).
-        DvlFormat::Wrz => {
-            decode_file(path, crate::nav::wrz::WrzDecoder::wrz())?.filter_map(|r| match r {
-                WlReport::Velocity { dvl, .. } => Some(dvl),
-                _ => None,
-            })
-        }
-    })
+    decode_file(path, fmt.decoder())
 }

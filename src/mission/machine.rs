@@ -1,0 +1,433 @@
+//! The mission state machine: waiting for the autopilot → initial survey → diving → surfaced
+//! (dive k done, judged from depth by the link's monitor) → policy decision → planning →
+//! upload → … → budget spent → done. Pure: [`Event`]s in, [`Action`]s out, time passed in.
+//!
+//! The vehicle never flies a stale plan: each upload holds the dives up to the next decision
+//! point only, so at a decision point the vehicle waits at the surface for the decision.
+
+use serde::Serialize;
+
+use crate::plan::Dive;
+use crate::policy::{Choice, PolicyConfig};
+
+/// Where a flown dive came from.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Source {
+    Initial,
+    Planned,
+}
+
+/// A dive in flight order, flown or to fly.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct MissionDive {
+    pub start: [f64; 2],
+    pub end: [f64; 2],
+    pub source: Source,
+    /// The plan it came from (`plans/NNN.json`), for planned dives.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub plan_id: Option<u32>,
+}
+
+impl MissionDive {
+    pub fn dive(&self) -> Dive {
+        Dive::new(self.start, self.end)
+    }
+}
+
+/// What the machine is doing.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Phase {
+    WaitingAutopilot,
+    Uploading,
+    /// Uploaded and started; waiting for the dives of the batch to end at the surface.
+    Diving,
+    /// At a decision point: waiting for the worker's decision (and plan).
+    Deciding,
+    /// An upload failed; waiting to try again.
+    RetryWait,
+    Done,
+}
+
+/// Inputs.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Event {
+    AutopilotFound,
+    AutopilotLost,
+    /// The outcome of upload `upload` (and its start).
+    Uploaded {
+        upload: u32,
+        result: Result<(), String>,
+    },
+    /// Dive `index` of upload `upload` ended at the surface.
+    Surfaced {
+        upload: u32,
+        index: usize,
+    },
+    /// After the autopilot came back: whether it still holds our mission.
+    MissionCheck {
+        upload: u32,
+        holds_mission: bool,
+    },
+    /// The worker's answer to [`Action::Decide`] `gen`: the dives to fly from here.
+    Decided {
+        gen: u64,
+        choice: Choice,
+        plan_id: Option<u32>,
+        dives: Vec<Dive>,
+    },
+    /// The worker could not plan at `gen`.
+    PlanFailed {
+        gen: u64,
+        error: String,
+    },
+    /// Time passes (for retries).
+    Tick,
+    /// Stop now (signal).
+    Stop,
+}
+
+/// Outputs, for the daemon shell to carry out.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Action {
+    /// Upload (and start) these dives as upload `upload`.
+    Upload { upload: u32, dives: Vec<Dive> },
+    /// Dive `done` (1-based count of dives flown) ended: refresh the map and snapshot it.
+    Snapshot { done: usize },
+    /// Decide at the surfacing after `done` dives: keep `kept` or plan `to_plan` dives fresh.
+    Decide {
+        gen: u64,
+        done: usize,
+        first: bool,
+        kept: Vec<Dive>,
+        to_plan: usize,
+        flown: Vec<Dive>,
+    },
+    /// The autopilot came back after a loss: ask whether it still holds upload `upload`.
+    CheckMission { upload: u32 },
+    /// Arm a wake-up (a [`Event::Tick`]) after this many ms.
+    Wake { after_ms: u64 },
+    /// Tell the operator (STATUSTEXT) and the log.
+    Say(String),
+    /// The mission is over; `status` is `"completed"` or the reason.
+    Finish { status: String },
+}
+
+/// Fixed settings of a mission.
+#[derive(Debug, Clone)]
+pub struct Settings {
+    pub budget: usize,
+    pub initial: Vec<Dive>,
+    pub policy: PolicyConfig,
+    pub upload_attempts: u32,
+    pub upload_retry_ms: u64,
+}
+
+/// The mission state machine.
+#[derive(Debug, Clone)]
+pub struct Machine {
+    s: Settings,
+    phase: Phase,
+    flown: Vec<MissionDive>,
+    /// Dives chosen but not flown yet, in flight order.
+    pending: Vec<MissionDive>,
+    /// The batch uploaded (or being uploaded): its id and dives.
+    upload: u32,
+    batch: Vec<MissionDive>,
+    /// Dives of the batch finished.
+    batch_done: usize,
+    attempts: u32,
+    gen: u64,
+    lost: bool,
+    plans: u32,
+    status: Option<String>,
+}
+
+impl Machine {
+    pub fn new(mut s: Settings) -> Self {
+        s.initial.truncate(s.budget);
+        let pending = s
+            .initial
+            .iter()
+            .map(|d| MissionDive {
+                start: d.start,
+                end: d.end,
+                source: Source::Initial,
+                plan_id: None,
+            })
+            .collect();
+        Machine {
+            s,
+            phase: Phase::WaitingAutopilot,
+            flown: Vec::new(),
+            pending,
+            upload: 0,
+            batch: Vec::new(),
+            batch_done: 0,
+            attempts: 0,
+            gen: 0,
+            lost: false,
+            plans: 0,
+            status: None,
+        }
+    }
+
+    /// Resume after a restart with `flown` dives already in the map (recovery).
+    pub fn resume(s: Settings, flown: Vec<MissionDive>, pending: Vec<MissionDive>) -> Self {
+        let mut m = Machine::new(s);
+        m.plans = flown
+            .iter()
+            .chain(&pending)
+            .filter_map(|d| d.plan_id)
+            .max()
+            .unwrap_or(0);
+        m.flown = flown;
+        m.pending = pending;
+        m
+    }
+
+    pub fn phase(&self) -> Phase {
+        self.phase
+    }
+
+    pub fn flown(&self) -> &[MissionDive] {
+        &self.flown
+    }
+
+    pub fn pending(&self) -> &[MissionDive] {
+        &self.pending
+    }
+
+    pub fn budget(&self) -> usize {
+        self.s.budget
+    }
+
+    /// The current upload id and its dives.
+    pub fn batch(&self) -> (u32, &[MissionDive]) {
+        (self.upload, &self.batch)
+    }
+
+    /// Plans made so far (the last plan id).
+    pub fn plans(&self) -> u32 {
+        self.plans
+    }
+
+    pub fn status(&self) -> Option<&str> {
+        self.status.as_deref()
+    }
+
+    pub fn handle(&mut self, ev: Event) -> Vec<Action> {
+        if self.phase == Phase::Done {
+            return vec![];
+        }
+        match ev {
+            Event::Stop => self.finish("interrupted"),
+            Event::AutopilotLost => {
+                self.lost = true;
+                vec![Action::Say("autopilot lost; waiting for it".into())]
+            }
+            Event::AutopilotFound => {
+                let was_lost = std::mem::replace(&mut self.lost, false);
+                match self.phase {
+                    Phase::WaitingAutopilot => self.next_batch(),
+                    Phase::Diving if was_lost => vec![Action::CheckMission {
+                        upload: self.upload,
+                    }],
+                    _ => vec![],
+                }
+            }
+            Event::MissionCheck {
+                upload,
+                holds_mission,
+            } => {
+                if upload != self.upload || self.phase != Phase::Diving || holds_mission {
+                    return vec![];
+                }
+                // The autopilot came back without our mission (a reboot): fly what is left
+                // of the batch again; the interrupted dive is flown again from its start.
+                let rest: Vec<MissionDive> = self.batch[self.batch_done..].to_vec();
+                let mut a = vec![Action::Say(format!(
+                    "autopilot lost the mission; uploading the {} dive(s) left again",
+                    rest.len()
+                ))];
+                let mut p = rest;
+                p.append(&mut self.pending);
+                self.pending = p;
+                a.extend(self.next_batch());
+                a
+            }
+            Event::Uploaded { upload, result } => {
+                if upload != self.upload || self.phase != Phase::Uploading {
+                    return vec![];
+                }
+                match result {
+                    Ok(()) => {
+                        self.phase = Phase::Diving;
+                        self.attempts = 0;
+                        vec![]
+                    }
+                    Err(e) if self.attempts < self.s.upload_attempts => {
+                        self.phase = Phase::RetryWait;
+                        vec![
+                            Action::Say(format!(
+                                "upload {upload} failed ({e}); attempt {} of {} in {:.1} s",
+                                self.attempts + 1,
+                                self.s.upload_attempts,
+                                self.s.upload_retry_ms as f64 / 1000.0
+                            )),
+                            Action::Wake {
+                                after_ms: self.s.upload_retry_ms,
+                            },
+                        ]
+                    }
+                    Err(e) => self.finish(&format!(
+                        "upload failed after {} attempts: {e}",
+                        self.attempts
+                    )),
+                }
+            }
+            Event::Tick => {
+                if self.phase == Phase::RetryWait {
+                    self.phase = Phase::Uploading;
+                    self.attempts += 1;
+                    vec![Action::Upload {
+                        upload: self.upload,
+                        dives: self.batch.iter().map(MissionDive::dive).collect(),
+                    }]
+                } else {
+                    vec![]
+                }
+            }
+            Event::Surfaced { upload, index } => self.surfaced(upload, index),
+            Event::Decided {
+                gen,
+                choice,
+                plan_id,
+                dives,
+            } => {
+                if gen != self.gen || self.phase != Phase::Deciding {
+                    return vec![];
+                }
+                if choice == Choice::Replan {
+                    if let Some(id) = plan_id {
+                        self.plans = self.plans.max(id);
+                    }
+                    self.pending = dives
+                        .iter()
+                        .map(|d| MissionDive {
+                            start: d.start,
+                            end: d.end,
+                            source: Source::Planned,
+                            plan_id,
+                        })
+                        .collect();
+                }
+                let left = self.s.budget - self.flown.len();
+                self.pending.truncate(left);
+                if self.pending.is_empty() {
+                    return self.finish("no dive left to fly: the planner found none");
+                }
+                self.next_batch()
+            }
+            Event::PlanFailed { gen, error } => {
+                if gen != self.gen || self.phase != Phase::Deciding {
+                    return vec![];
+                }
+                if self.pending.is_empty() {
+                    self.finish(&format!("planning failed: {error}"))
+                } else {
+                    let mut a = vec![Action::Say(format!(
+                        "planning failed ({error}); flying the kept plan"
+                    ))];
+                    a.extend(self.next_batch());
+                    a
+                }
+            }
+        }
+    }
+
+    fn surfaced(&mut self, upload: u32, index: usize) -> Vec<Action> {
+        if upload != self.upload || self.phase != Phase::Diving || index < self.batch_done {
+            return vec![];
+        }
+        let mut out = vec![];
+        // A missed surfacing (the link was down) counts once the next one is seen.
+        while self.batch_done <= index && self.batch_done < self.batch.len() {
+            self.flown.push(self.batch[self.batch_done].clone());
+            self.batch_done += 1;
+            out.push(Action::Snapshot {
+                done: self.flown.len(),
+            });
+        }
+        let done = self.flown.len();
+        if done >= self.s.budget {
+            out.extend(self.finish("completed"));
+            return out;
+        }
+        if self.batch_done < self.batch.len() {
+            return out;
+        }
+        let initial = self.s.initial.len();
+        if self
+            .s
+            .policy
+            .is_decision_point(done, initial, self.s.budget)
+        {
+            self.gen += 1;
+            self.phase = Phase::Deciding;
+            out.push(Action::Decide {
+                gen: self.gen,
+                done,
+                first: self.plans == 0,
+                kept: self.pending.iter().map(MissionDive::dive).collect(),
+                to_plan: self.s.budget - done,
+                flown: self.flown.iter().map(MissionDive::dive).collect(),
+            });
+        } else {
+            out.extend(self.next_batch());
+        }
+        out
+    }
+
+    /// Upload the pending dives up to the next decision point.
+    fn next_batch(&mut self) -> Vec<Action> {
+        if self.pending.is_empty() {
+            return self.finish("no dive left to fly");
+        }
+        let initial = self.s.initial.len();
+        let done = self.flown.len();
+        let mut n = 0;
+        while n < self.pending.len() {
+            n += 1;
+            if self
+                .s
+                .policy
+                .is_decision_point(done + n, initial, self.s.budget)
+            {
+                break;
+            }
+        }
+        self.batch = self.pending.drain(..n).collect();
+        self.batch_done = 0;
+        self.upload += 1;
+        self.attempts = 1;
+        self.phase = Phase::Uploading;
+        vec![Action::Upload {
+            upload: self.upload,
+            dives: self.batch.iter().map(MissionDive::dive).collect(),
+        }]
+    }
+
+    fn finish(&mut self, status: &str) -> Vec<Action> {
+        self.phase = Phase::Done;
+        self.status = Some(status.to_string());
+        vec![Action::Finish {
+            status: status.to_string(),
+        }]
+    }
+}
+
+#[cfg(test)]
+#[path = "machine_tests.rs"]
+mod tests;
