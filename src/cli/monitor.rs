@@ -1,14 +1,16 @@
 //! `bathyplan monitor`: the vehicle's state once a second (and events as they happen) from
-//! the autopilot link, heartbeating as the onboard computer.
+//! the autopilot link, heartbeating as the onboard computer: a printer on the link session
+//! ([`run_session`]).
 
 use std::time::Duration;
 
+use tokio::sync::{mpsc, oneshot, watch};
 use tokio::time::{sleep_until, Instant};
 
 use crate::config::Config;
-use crate::link::dialect::MavMessage;
-use crate::link::monitor::{Monitor, MonitorEvent, VehicleState};
-use crate::link::peer::{heartbeat, Peer, PeerEvent};
+use crate::link::monitor::{MonitorEvent, VehicleState};
+use crate::link::peer::PeerEvent;
+use crate::link::session::{run_session, SessionCommand, SessionEvent};
 use crate::link::transport::{Address, LinkIo};
 
 #[derive(Debug, clap::Args)]
@@ -35,10 +37,10 @@ fn opt<T: std::fmt::Display>(v: Option<T>) -> String {
 }
 
 /// One line of state.
-pub fn state_line(t: f64, alive: bool, s: &VehicleState) -> String {
+pub fn state_line(t: f64, s: &VehicleState) -> String {
     format!(
         "t={t:.1}s autopilot={} armed={} mode={} lat={} lon={} depth={} heading={} wp={}/{} reached={} gps={} sats={} dives_finished={}",
-        if alive { "alive" } else { "lost" },
+        if s.autopilot_alive { "alive" } else { "lost" },
         opt(s.armed.map(|a| if a { "yes" } else { "no" })),
         opt(s.custom_mode),
         opt(s.lat.map(|v| format!("{v:.7}"))),
@@ -82,65 +84,76 @@ pub fn run(args: Args, cfg: &Config) -> anyhow::Result<()> {
     };
     let (link_opts, rt) = crate::cli::upload::link_runtime(link)?;
     rt.block_on(async {
-        let mut io = LinkIo::connect(addr, link_opts)
+        let io = LinkIo::connect(addr, link_opts)
             .await
-            .map_err(|e| crate::cli::Failed { code: 3, msg: format!("{addr_text}: {e}") })?;
-        let mut peer = Peer::from_config(link);
-        let mut mon = Monitor::new(link.system_id);
-        if let Some(m) = mission {
-            mon.set_mission(m);
-        }
-        let t0 = Instant::now();
-        let end = args.duration.map(|d| t0 + Duration::from_secs_f64(d));
-        let mut next_line = t0 + Duration::from_secs(1);
-        let mut next_hb = t0;
-        let mut lines = 0u64;
-        let unix_us = || {
-            std::time::SystemTime::now()
-                .duration_since(std::time::UNIX_EPOCH)
-                .map(|d| d.as_micros() as u64)
-                .unwrap_or(0)
-        };
-        loop {
-            let stop = end.unwrap_or_else(|| t0 + Duration::from_secs(u32::MAX as u64));
-            tokio::select! {
-                f = io.recv() => {
-                    let now_ms = t0.elapsed().as_millis() as u64;
-                    if let MavMessage::HEARTBEAT(hb) = &f.message {
-                        if let Some(PeerEvent::Found { system_id, .. }) = peer.on_heartbeat(now_ms, f.system_id(), f.component_id(), hb) {
-                                io.set_system_id(system_id);
-                                mon.set_system_id(system_id);
-                                println!("event: autopilot found (system {system_id})");
-                        }
-                    }
-                    for ev in mon.handle(unix_us(), f.system_id(), &f.message) {
-                        match ev {
-                            MonitorEvent::Surfaced { dive } => println!("event: surfaced, dive {} finished", dive + 1),
-                            MonitorEvent::StatusText(sev, text) => println!("event: {sev:?}: {text}"),
-                            other => println!("event: {other:?}"),
-                        }
-                    }
-                }
-                _ = sleep_until(next_hb) => {
-                    next_hb += link.heartbeat_interval();
-                    if peer.alive().is_some() {
-                        let _ = io.send(&heartbeat()).await;
-                    }
-                    if let Some(PeerEvent::Lost { system_id }) = peer.on_tick(t0.elapsed().as_millis() as u64) {
-                        println!("event: autopilot lost (system {system_id})");
-                    }
-                }
-                _ = sleep_until(next_line) => {
-                    next_line += Duration::from_secs(1);
-                    println!("{}", state_line(t0.elapsed().as_secs_f64(), peer.alive().is_some(), mon.state()));
-                    lines += 1;
-                    if args.count.is_some_and(|n| lines >= n) {
-                        return Ok(());
-                    }
-                }
-                _ = sleep_until(stop), if end.is_some() => return Ok(()),
-                _ = tokio::signal::ctrl_c() => return Ok(()),
+            .map_err(|e| crate::cli::Failed {
+                code: 3,
+                msg: format!("{addr_text}: {e}"),
+            })?;
+        let (commands, cmd_rx) = mpsc::channel(4);
+        let (ev_tx, mut events) = mpsc::channel(256);
+        let (state_tx, state) = watch::channel(VehicleState::default());
+        let (stop, stop_rx) = oneshot::channel::<()>();
+        let session = run_session(io, link, cmd_rx, ev_tx, state_tx, async {
+            let _ = stop_rx.await;
+        });
+        let printer = async {
+            if let Some(m) = mission {
+                let _ = commands.send(SessionCommand::SetMission(m)).await;
             }
+            let t0 = Instant::now();
+            let end = args.duration.map(|d| t0 + Duration::from_secs_f64(d));
+            let mut next_line = t0 + Duration::from_secs(1);
+            let mut lines = 0u64;
+            loop {
+                tokio::select! {
+                    ev = events.recv() => match ev {
+                        Some(ev) => println!("event: {}", event_text(&ev)),
+                        None => return,
+                    },
+                    _ = sleep_until(next_line) => {
+                        next_line += Duration::from_secs(1);
+                        println!("{}", state_line(t0.elapsed().as_secs_f64(), &state.borrow()));
+                        lines += 1;
+                        if args.count.is_some_and(|n| lines >= n) {
+                            return;
+                        }
+                    }
+                    _ = sleep_until(end.unwrap_or(t0)), if end.is_some() => return,
+                    _ = tokio::signal::ctrl_c() => return,
+                }
+            }
+        };
+        let ((), (_io, stats)) = tokio::join!(
+            async {
+                printer.await;
+                let _ = stop.send(());
+            },
+            session
+        );
+        if stats.telemetry_dropped > 0 {
+            tracing::info!(
+                dropped = stats.telemetry_dropped,
+                "telemetry events not printed (output too slow)"
+            );
         }
+        Ok(())
     })
+}
+
+/// An event as the operator reads it.
+pub fn event_text(ev: &SessionEvent) -> String {
+    match ev {
+        SessionEvent::Peer(PeerEvent::Found { system_id, .. }) => {
+            format!("autopilot found (system {system_id})")
+        }
+        SessionEvent::Peer(PeerEvent::Lost { system_id }) => {
+            format!("autopilot lost (system {system_id})")
+        }
+        SessionEvent::Vehicle(MonitorEvent::Surfaced { dive, .. }) => {
+            format!("surfaced, dive {} finished", dive + 1)
+        }
+        SessionEvent::Vehicle(MonitorEvent::StatusText(sev, text)) => format!("{sev:?}: {text}"),
+        SessionEvent::Vehicle(other) => format!("{other:?}"),
+    }
 }

@@ -7,15 +7,17 @@ use std::path::PathBuf;
 use std::time::Duration;
 
 use anyhow::Context;
+use tokio::sync::{mpsc, oneshot, watch};
 
 use crate::cli::Failed;
 use crate::config::Config;
 use crate::geo::{LatLon, LocalFrame};
-use crate::link::drive::{run_upload, wait_for_autopilot};
 use crate::link::mission::{build, MissionOptions, Vertical};
-use crate::link::peer::Peer;
+use crate::link::monitor::VehicleState;
+use crate::link::peer::PeerEvent;
+use crate::link::session::{run_session, SessionCommand, SessionEvent};
 use crate::link::transport::{Address, LinkIo, LinkOptions};
-use crate::link::upload::{Outcome, Upload, UploadConfig, UploadError};
+use crate::link::upload::{Outcome, UploadError};
 use crate::plan::PlanFile;
 
 #[derive(Debug, clap::Args)]
@@ -111,53 +113,97 @@ pub fn run(args: Args, cfg: &Config) -> anyhow::Result<()> {
         anyhow::bail!("--wait: must be a positive number of seconds");
     }
     let (link_opts, rt) = link_runtime(link)?;
-    rt.block_on(async {
-        let mut io = LinkIo::connect(addr, link_opts)
+    // The session compares read-back items from 1 when item 0 is home.
+    let session_cfg = crate::link::LinkConfig {
+        home_item,
+        ..link.clone()
+    };
+    let n = mission.items.len();
+    let outcome = rt.block_on(async {
+        let io = LinkIo::connect(addr, link_opts)
             .await
             .map_err(|e| failed(3, format!("{addr_text}: {e}")))?;
-        let mut peer = Peer::from_config(link);
-        let (sys, comp) = wait_for_autopilot(&mut io, &mut peer, Duration::from_secs_f64(wait))
-            .await
-            .map_err(|e| failed(3, format!("{addr_text}: {e}")))?;
-        tracing::info!(sys, comp, items = mission.items.len(), "uploading");
-        let mut ucfg = UploadConfig::from_link(link, sys);
-        // Address the component whose heartbeat we heard (ArduPilot: 1).
-        ucfg.target_component = comp;
-        ucfg.verify = args.verify;
-        ucfg.start = args.start;
-        ucfg.verify_skip_home = home_item;
-        let n = mission.items.len();
-        let upload = Upload::new(mission.items.clone(), ucfg);
-        let cancel = async {
-            let _ = tokio::signal::ctrl_c().await;
+        let (commands, cmd_rx) = mpsc::channel(4);
+        let (ev_tx, mut events) = mpsc::channel(64);
+        let (state_tx, _state) = watch::channel(VehicleState::default());
+        let (stop, stop_rx) = oneshot::channel::<()>();
+        let session = run_session(io, &session_cfg, cmd_rx, ev_tx, state_tx, async {
+            let _ = stop_rx.await;
+        });
+        let client = async {
+            let found = tokio::time::timeout(Duration::from_secs_f64(wait), async {
+                while let Some(ev) = events.recv().await {
+                    if let SessionEvent::Peer(PeerEvent::Found {
+                        system_id,
+                        component_id,
+                    }) = ev
+                    {
+                        return Some((system_id, component_id));
+                    }
+                }
+                None
+            });
+            let Ok(Some((sys, comp))) = found.await else {
+                return Err(failed(
+                    3,
+                    format!("{addr_text}: no heartbeat from the autopilot within {wait:.1} s"),
+                ));
+            };
+            tracing::info!(sys, comp, items = n, "uploading");
+            let (reply, outcome) = oneshot::channel();
+            commands
+                .send(SessionCommand::Upload {
+                    items: mission.items.clone(),
+                    verify: args.verify,
+                    start: args.start,
+                    reply,
+                })
+                .await
+                .map_err(|_| failed(8, "link task ended"))?;
+            // Ctrl-C drops the reply: the session cancels the transfer and tells the vehicle.
+            tokio::select! {
+                o = outcome => Ok(o.unwrap_or(Outcome::Failed(UploadError::Cancelled))),
+                _ = tokio::signal::ctrl_c() => Ok(Outcome::Failed(UploadError::Cancelled)),
+            }
         };
-        let outcome = run_upload(&mut io, upload, link.heartbeat_interval(), cancel).await;
+        let (r, (io, stats)) = tokio::join!(
+            async {
+                let r = client.await;
+                let _ = stop.send(());
+                r
+            },
+            session
+        );
         let drops = io.drops();
         if drops.frames() > 0 || drops.garbage_bytes > 0 {
             tracing::info!(?drops, "link drops during the upload");
         }
-        match outcome {
-            Outcome::Accepted { verified, started } => {
-                println!(
-                    "mission accepted: {n} items, {} dives{}{}",
-                    plan.dives.len(),
-                    if verified { ", verified" } else { "" },
-                    if started { ", started" } else { "" }
-                );
-                Ok(())
-            }
-            Outcome::Failed(e) => {
-                let code = match e {
-                    UploadError::Rejected(_) => 4,
-                    UploadError::RetriesExhausted { .. } => 5,
-                    UploadError::VerifyMismatch(_) => 6,
-                    UploadError::StartRejected(_) => 7,
-                    UploadError::Cancelled => 8,
-                };
-                Err(failed(code, e))
-            }
+        tracing::debug!(?stats, "link session");
+        r
+    })?;
+    match outcome {
+        Outcome::Accepted { verified, started } => {
+            println!(
+                "mission accepted: {n} items, {} dives{}{}",
+                plan.dives.len(),
+                if verified { ", verified" } else { "" },
+                if started { ", started" } else { "" }
+            );
+            Ok(())
         }
-    })
+        // The session answers an upload with an upload's outcome; say so if that ever breaks.
+        Outcome::Downloaded(_) => Err(failed(8, "link task answered the upload with a read-back")),
+        Outcome::Failed(e) => {
+            let code = match e {
+                UploadError::Rejected(_) => 4,
+                UploadError::RetriesExhausted { .. } => 5,
+                UploadError::VerifyMismatch(_) => 6,
+                UploadError::StartRejected(_) => 7,
+                UploadError::Cancelled => 8,
+            };
+            Err(failed(code, e))
+        }
+    }
 }
 
 /// The link options from `[link]` and a single-threaded runtime to drive the link on: the

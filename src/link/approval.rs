@@ -7,6 +7,7 @@ use std::time::Duration;
 use mavlink_core::types::CharArray;
 
 use super::dialect::*;
+use super::machine::{micros, Input, Micros, Output};
 use crate::plan::PlanFile;
 
 /// BATHYPLAN_STATUS for the planner's state.
@@ -53,47 +54,104 @@ pub enum Decision {
     Rejected,
 }
 
-/// Waits for the operator's decision on one plan.
+/// Waits for the operator's decision on one plan: repeats the proposal every `repeat` until
+/// a BATHYPLAN_PLAN_DECISION for this plan arrives from the right sender (the station the
+/// proposal is addressed to, any station for a broadcast proposal) addressed to us (or to
+/// everyone).
 #[derive(Debug, Clone)]
 pub struct Approval {
     plan_id: u32,
     proposal: MavMessage,
-    repeat: Duration,
+    repeat_us: Micros,
+    /// Our (system, component): decisions addressed elsewhere are not for us.
+    us: (u8, u8),
     decided: Option<Decision>,
+    cancelled: bool,
+    next_us: Micros,
 }
 
 impl Approval {
-    pub fn new(plan_id: u32, proposal: MavMessage, repeat: Duration) -> Self {
+    pub fn new(plan_id: u32, proposal: MavMessage, repeat: Duration, us: (u8, u8)) -> Self {
         Approval {
             plan_id,
             proposal,
-            repeat,
+            repeat_us: micros(repeat).max(1),
+            us,
             decided: None,
+            cancelled: false,
+            next_us: 0,
         }
     }
 
-    /// Messages to send now and when to call [`Approval::on_timer`].
-    pub fn start(&self) -> (Vec<MavMessage>, Duration) {
-        (vec![self.proposal.clone()], self.repeat)
+    /// The decision, once made.
+    pub fn decided(&self) -> Option<Decision> {
+        self.decided
     }
 
-    /// Repeat the proposal (messages get lost; an operator may connect late).
-    pub fn on_timer(&self) -> (Vec<MavMessage>, Option<Duration>) {
-        match self.decided {
-            None => (vec![self.proposal.clone()], Some(self.repeat)),
-            Some(_) => (vec![], None),
+    fn pending(&self) -> bool {
+        self.decided.is_none() && !self.cancelled
+    }
+
+    /// Send the proposal now; the next repeat is due `repeat` later.
+    pub fn start(&mut self, now: Micros) -> Output<Decision> {
+        self.next_us = now + self.repeat_us;
+        Output {
+            send: vec![self.proposal.clone()],
+            wake_at: Some(self.next_us),
+            events: vec![],
         }
     }
 
-    /// Feed a message; returns the decision once one for this plan arrives. Decisions
-    /// about other plans (a stale answer) are ignored; the first decision is final.
-    pub fn on_message(&mut self, msg: &MavMessage) -> Option<Decision> {
-        if self.decided.is_some() {
-            return None;
+    /// A decision, a tick (repeat the proposal when due: messages get lost, an operator may
+    /// connect late) or a cancel (stop asking). Reports the decision once; it is final.
+    pub fn handle(&mut self, now: Micros, input: Input<'_>) -> Output<Decision> {
+        if !self.pending() {
+            return Output::default();
         }
+        let mut out = Output::default();
+        match input {
+            Input::Message(sys, comp, msg) => {
+                if let Some(d) = self.on_message(sys, comp, msg) {
+                    out.events.push(d);
+                    return out;
+                }
+            }
+            Input::Tick if now >= self.next_us => {
+                out.send.push(self.proposal.clone());
+                self.next_us = now + self.repeat_us;
+            }
+            Input::Tick => {}
+            Input::Cancel => {
+                self.cancelled = true;
+                return out;
+            }
+        }
+        out.wake_at = Some(self.next_us);
+        out
+    }
+
+    fn on_message(&mut self, sys: u8, comp: u8, msg: &MavMessage) -> Option<Decision> {
         let MavMessage::BATHYPLAN_PLAN_DECISION(d) = msg else {
             return None;
         };
+        let (want_sys, want_comp) = match &self.proposal {
+            MavMessage::BATHYPLAN_PLAN_PROPOSAL(p) => (p.target_system, p.target_component),
+            _ => (0, 0),
+        };
+        let from_operator =
+            (want_sys == 0 || sys == want_sys) && (want_comp == 0 || comp == want_comp);
+        // Before the autopilot is heard our system id is 0: any system then.
+        let to_us = (d.target_system == 0 || self.us.0 == 0 || d.target_system == self.us.0)
+            && (d.target_component == 0 || d.target_component == self.us.1);
+        if !from_operator || !to_us {
+            tracing::debug!(
+                sys,
+                comp,
+                to = ?(d.target_system, d.target_component),
+                "decision from or to another station ignored"
+            );
+            return None;
+        }
         if d.plan_id != self.plan_id {
             tracing::debug!(
                 got = d.plan_id,
@@ -147,25 +205,51 @@ mod tests {
             format!("{p:?}")
         );
 
-        let mut a = Approval::new(7, p.clone(), Duration::from_secs(2));
-        let (send, every) = a.start();
-        assert_eq!((send.len(), every), (1, Duration::from_secs(2)));
-        let (send, again) = a.on_timer();
-        assert!(matches!(send[..], [MavMessage::BATHYPLAN_PLAN_PROPOSAL(_)]));
-        assert_eq!(again, Some(Duration::from_secs(2)));
+        // Addressed to the station 255/190; we are 1/191.
+        let p = proposal(7, &plan, 4, (255, 190));
+        let mut a = Approval::new(7, p.clone(), Duration::from_secs(2), (1, 191));
+        let o = a.start(0);
+        assert_eq!((o.send.len(), o.wake_at), (1, Some(2_000_000)));
+        assert!(a.handle(1_000_000, Input::Tick).send.is_empty(), "not due");
+        let o = a.handle(2_000_000, Input::Tick);
+        assert!(matches!(
+            o.send[..],
+            [MavMessage::BATHYPLAN_PLAN_PROPOSAL(_)]
+        ));
+        assert_eq!(o.wake_at, Some(4_000_000));
+        let approve = decision(7, BathyplanPlanDecision::BATHYPLAN_PLAN_APPROVE);
+        // From another station, for another plan, or to another system: ignored.
+        assert!(a.handle(0, a_msg(9, 190, &approve)).events.is_empty());
+        let other_plan = decision(6, BathyplanPlanDecision::BATHYPLAN_PLAN_APPROVE);
+        assert!(a.handle(0, a_msg(255, 190, &other_plan)).events.is_empty());
+        let MavMessage::BATHYPLAN_PLAN_DECISION(mut d) = approve.clone() else {
+            unreachable!()
+        };
+        d.target_system = 2;
+        let elsewhere = MavMessage::BATHYPLAN_PLAN_DECISION(d);
+        assert!(a.handle(0, a_msg(255, 190, &elsewhere)).events.is_empty());
+        let reject = decision(7, BathyplanPlanDecision::BATHYPLAN_PLAN_REJECT);
         assert_eq!(
-            a.on_message(&decision(6, BathyplanPlanDecision::BATHYPLAN_PLAN_APPROVE)),
-            None
+            a.handle(0, a_msg(255, 190, &reject)).events,
+            vec![Decision::Rejected]
         );
+        assert!(a.handle(0, a_msg(255, 190, &approve)).events.is_empty());
+        let o = a.handle(10_000_000, Input::Tick);
+        assert!(o.send.is_empty() && o.wake_at.is_none(), "decided: quiet");
+
+        // A broadcast proposal takes the decision from any station.
+        let p = proposal(8, &plan, 4, (0, 0));
+        let mut a = Approval::new(8, p, Duration::from_secs(2), (1, 191));
+        a.start(0);
+        let approve = decision(8, BathyplanPlanDecision::BATHYPLAN_PLAN_APPROVE);
         assert_eq!(
-            a.on_message(&decision(7, BathyplanPlanDecision::BATHYPLAN_PLAN_REJECT)),
-            Some(Decision::Rejected)
+            a.handle(0, a_msg(42, 7, &approve)).events,
+            vec![Decision::Approved]
         );
-        assert_eq!(
-            a.on_message(&decision(7, BathyplanPlanDecision::BATHYPLAN_PLAN_APPROVE)),
-            None
-        );
-        assert!(a.on_timer().0.is_empty() && a.on_timer().1.is_none());
+    }
+
+    fn a_msg(sys: u8, comp: u8, m: &MavMessage) -> Input<'_> {
+        Input::Message(sys, comp, m)
     }
 
     #[test]

@@ -153,6 +153,9 @@ impl LinkConfig {
     pub fn heartbeat_interval(&self) -> Duration {
         Duration::from_millis(self.heartbeat_interval_ms)
     }
+    pub fn approval_repeat(&self) -> Duration {
+        Duration::from_millis(self.approval_repeat_ms)
+    }
 }
 
 #[cfg(test)]

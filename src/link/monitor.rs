@@ -1,16 +1,21 @@
 //! Vehicle state from the autopilot's messages (position and depth, armed and mode, mission
 //! progress, GPS fixes) and the events the daemon acts on, e.g. "surfaced, dive n finished".
-//! Pure: the receive time is an argument.
+//! Pure: the receive time is an argument ([`Micros`], Unix time).
 
 use crate::geo::LatLon;
 use crate::nav::GpsFix;
 
 use super::dialect::*;
+use super::machine::{Input, Micros, Output};
 use super::mission::Mission;
 
 /// The latest known state; `None` until the message that carries it arrived.
 #[derive(Debug, Clone, Default, PartialEq)]
 pub struct VehicleState {
+    /// The autopilot's heartbeat is being heard (set by the link driver from [`Peer`]).
+    ///
+    /// [`Peer`]: super::peer::Peer
+    pub autopilot_alive: bool,
     pub lat: Option<f64>,
     pub lon: Option<f64>,
     /// Metres below the surface (−relative altitude).
@@ -43,9 +48,11 @@ pub enum MonitorEvent {
     ModeChanged(u32),
     MissionCurrent(u16),
     ItemReached(u16),
-    /// The surface point at the end of dive `dive` (0-based) was reached.
+    /// Dive `dive` (0-based) is over: the vehicle is back at the surface after its last
+    /// item. `fix`: the GPS fix that witnessed it, if one came in at the surface.
     Surfaced {
         dive: usize,
+        fix: Option<GpsFix>,
     },
     /// A position fix from the GPS (3D or better).
     GpsFix(GpsFix),
@@ -83,8 +90,23 @@ impl Monitor {
         self.system_id = system_id;
     }
 
-    /// Feed a message from `sys` received at `t_us` (Unix µs).
-    pub fn handle(&mut self, t_us: u64, sys: u8, msg: &MavMessage) -> Vec<MonitorEvent> {
+    /// Whether the autopilot is heard (shown in the state).
+    pub fn set_alive(&mut self, alive: bool) {
+        self.state.autopilot_alive = alive;
+    }
+
+    /// Feed a message (received at `now`, Unix µs) or a tick.
+    pub fn handle(&mut self, now: Micros, input: Input<'_>) -> Output<MonitorEvent> {
+        match input {
+            Input::Message(sys, _, msg) => Output {
+                events: self.on_message(now, sys, msg),
+                ..Output::default()
+            },
+            Input::Tick | Input::Cancel => Output::default(),
+        }
+    }
+
+    fn on_message(&mut self, t_us: Micros, sys: u8, msg: &MavMessage) -> Vec<MonitorEvent> {
         if self.system_id != 0 && sys != self.system_id {
             return vec![];
         }
@@ -130,7 +152,7 @@ impl Monitor {
                 if let Some(dive) = self.mission.as_ref().and_then(|m| m.dive_ending_at(r.seq)) {
                     s.dives_finished = s.dives_finished.max(dive + 1);
                     tracing::info!(dive, seq = r.seq, "surfaced: dive finished");
-                    ev.push(MonitorEvent::Surfaced { dive });
+                    ev.push(MonitorEvent::Surfaced { dive, fix: None });
                 }
             }
             MavMessage::GPS_RAW_INT(g) => {
@@ -195,11 +217,11 @@ mod tests {
             ..Default::default()
         });
         assert_eq!(
-            m.handle(0, 1, &hb),
+            m.on_message(0, 1, &hb),
             vec![MonitorEvent::Armed(true), MonitorEvent::ModeChanged(3)]
         );
-        assert!(m.handle(0, 1, &hb).is_empty());
-        assert!(m.handle(0, 2, &hb).is_empty(), "other system");
+        assert!(m.on_message(0, 1, &hb).is_empty());
+        assert!(m.on_message(0, 2, &hb).is_empty(), "other system");
         let pos = MavMessage::GLOBAL_POSITION_INT(GLOBAL_POSITION_INT_DATA {
             lat: 470_000_100,
             lon: 80_000_000,
@@ -207,23 +229,23 @@ mod tests {
             hdg: 9000,
             ..Default::default()
         });
-        m.handle(0, 1, &pos);
+        m.on_message(0, 1, &pos);
         let s = m.state();
         assert_eq!((s.depth, s.heading), (Some(2.5), Some(90.0)));
         let reached = |seq| MavMessage::MISSION_ITEM_REACHED(MISSION_ITEM_REACHED_DATA { seq });
         assert_eq!(
-            m.handle(0, 1, &reached(2)),
+            m.on_message(0, 1, &reached(2)),
             vec![MonitorEvent::ItemReached(2)]
         );
         assert_eq!(
-            m.handle(0, 1, &reached(3)),
+            m.on_message(0, 1, &reached(3)),
             vec![
                 MonitorEvent::ItemReached(3),
-                MonitorEvent::Surfaced { dive: 0 }
+                MonitorEvent::Surfaced { dive: 0, fix: None }
             ]
         );
-        assert!(m.handle(0, 1, &reached(3)).is_empty(), "repeat");
-        m.handle(0, 1, &reached(6));
+        assert!(m.on_message(0, 1, &reached(3)).is_empty(), "repeat");
+        m.on_message(0, 1, &reached(6));
         assert_eq!(m.state().dives_finished, 2);
     }
 
@@ -241,9 +263,9 @@ mod tests {
             })
         };
         assert!(m
-            .handle(5, 1, &raw(GpsFixType::GPS_FIX_TYPE_NO_FIX))
+            .on_message(5, 1, &raw(GpsFixType::GPS_FIX_TYPE_NO_FIX))
             .is_empty());
-        let ev = m.handle(7, 1, &raw(GpsFixType::GPS_FIX_TYPE_3D_FIX));
+        let ev = m.on_message(7, 1, &raw(GpsFixType::GPS_FIX_TYPE_3D_FIX));
         assert_eq!(
             ev,
             vec![MonitorEvent::GpsFix(GpsFix {
@@ -259,9 +281,9 @@ mod tests {
             relative_alt: -3000,
             ..Default::default()
         });
-        m.handle(8, 1, &deep);
+        m.on_message(8, 1, &deep);
         assert!(m
-            .handle(9, 1, &raw(GpsFixType::GPS_FIX_TYPE_3D_FIX))
+            .on_message(9, 1, &raw(GpsFixType::GPS_FIX_TYPE_3D_FIX))
             .is_empty());
         assert_eq!(m.state().submerged_fixes_ignored, 1);
         assert_eq!(m.state().last_fix.unwrap().t_us, 7);

@@ -184,6 +184,11 @@ impl LinkIo {
         self.enc.system_id = id;
     }
 
+    /// Outgoing frames' system id.
+    pub fn system_id(&self) -> u8 {
+        self.enc.system_id
+    }
+
     pub fn drops(&self) -> DropCounts {
         *self.dec.drops()
     }

@@ -6,7 +6,8 @@
 //! (MISSION_REQUEST_INT or legacy MISSION_REQUEST, duplicates and out of order allowed) →
 //! MISSION_ITEM_INT for it → MISSION_ACK. Then optionally read-back (MISSION_REQUEST_LIST →
 //! MISSION_COUNT → request each item → compare) and MAV_CMD_MISSION_START by COMMAND_LONG,
-//! resent with `confirmation` counted up until COMMAND_ACK.
+//! resent with `confirmation` counted up until COMMAND_ACK. [`Upload::download`] runs the
+//! read-back alone (what does the autopilot hold?).
 
 // Legacy MISSION_REQUEST is deprecated in common.xml, yet autopilots still send it.
 #![allow(deprecated)]
@@ -14,6 +15,7 @@
 use std::time::Duration;
 
 use super::dialect::*;
+use super::machine::{micros, Input, Micros, Output};
 use super::mission::MissionItem;
 
 #[derive(Debug, Clone, PartialEq)]
@@ -53,25 +55,13 @@ impl UploadConfig {
     }
 }
 
-/// An event for the machine.
-#[derive(Debug, Clone, Copy)]
-pub enum Input<'a> {
-    /// A decoded message and its sender (system, component).
-    Message(u8, u8, &'a MavMessage),
-    /// The last armed timer fired.
-    Timer,
-    /// The operator or daemon gave up.
-    Cancel,
-}
-
-/// What the machine wants done after an input.
-#[derive(Debug, Default, Clone, PartialEq)]
-pub struct Output {
-    pub send: Vec<MavMessage>,
-    /// (Re)arm the one timer for this long; `None` leaves it as it is.
-    pub timer: Option<Duration>,
-    /// Set once: the transfer is over.
-    pub outcome: Option<Outcome>,
+/// What one step of the machine wants: sends, a relative timer, the outcome. Turned into the
+/// shared [`Output`] (absolute deadline) at the public boundary.
+#[derive(Debug, Default)]
+struct Step {
+    send: Vec<MavMessage>,
+    timer: Option<Duration>,
+    outcome: Option<Outcome>,
 }
 
 /// Which step a failure happened in.
@@ -118,6 +108,8 @@ pub enum Outcome {
         verified: bool,
         started: bool,
     },
+    /// A [`Upload::download`]: the items the autopilot holds, in seq order.
+    Downloaded(Vec<MISSION_ITEM_INT_DATA>),
     Failed(UploadError),
 }
 
@@ -158,6 +150,11 @@ pub struct Upload {
     retries_left: u32,
     verified: bool,
     stats: UploadStats,
+    /// Read-back only: collect what the autopilot holds instead of comparing.
+    download: Option<Vec<MISSION_ITEM_INT_DATA>>,
+    /// Time of the latest call, and the armed timer's deadline.
+    now: Micros,
+    deadline: Option<Micros>,
 }
 
 const MISSION: MavMissionType = MavMissionType::MAV_MISSION_TYPE_MISSION;
@@ -174,6 +171,46 @@ impl Upload {
             retries_left,
             verified: false,
             stats: UploadStats::default(),
+            download: None,
+            now: 0,
+            deadline: None,
+        }
+    }
+
+    /// Read the autopilot's mission back without uploading (`verify`/`start` are ignored);
+    /// ends in [`Outcome::Downloaded`].
+    pub fn download(cfg: UploadConfig) -> Self {
+        let mut u = Self::new(Vec::new(), cfg);
+        u.download = Some(Vec::new());
+        u
+    }
+
+    /// The target system and component the transfer talks to.
+    pub fn target(&self) -> (u8, u8) {
+        (self.cfg.target_system, self.cfg.target_component)
+    }
+
+    /// The armed timer's deadline, if any.
+    pub fn deadline(&self) -> Option<Micros> {
+        self.deadline
+    }
+
+    /// Time of the latest call.
+    pub fn now(&self) -> Micros {
+        self.now
+    }
+
+    fn out(&mut self, step: Step) -> Output<Outcome> {
+        if let Some(d) = step.timer {
+            self.deadline = Some(self.now + micros(d));
+        }
+        if step.outcome.is_some() {
+            self.deadline = None;
+        }
+        Output {
+            send: step.send,
+            wake_at: self.deadline,
+            events: step.outcome.into_iter().collect(),
         }
     }
 
@@ -185,21 +222,46 @@ impl Upload {
         self.state == State::Done
     }
 
-    /// Begin: send MISSION_COUNT.
-    pub fn start(&mut self) -> Output {
-        self.state = State::Sending { last_sent: None };
+    /// Begin at `now`: send MISSION_COUNT (or, for a download, MISSION_REQUEST_LIST).
+    pub fn start(&mut self, now: Micros) -> Output<Outcome> {
+        self.now = now;
         self.retries_left = self.cfg.retries;
-        Output {
-            send: vec![self.count_msg()],
-            timer: Some(self.cfg.mission_timeout),
-            outcome: None,
-        }
+        let step = if self.download.is_some() {
+            self.state = State::ReadCount;
+            Step {
+                send: vec![self.request_list_msg()],
+                timer: Some(self.cfg.mission_timeout),
+                outcome: None,
+            }
+        } else {
+            self.state = State::Sending { last_sent: None };
+            Step {
+                send: vec![self.count_msg()],
+                timer: Some(self.cfg.mission_timeout),
+                outcome: None,
+            }
+        };
+        self.out(step)
     }
 
-    pub fn handle(&mut self, input: Input<'_>) -> Output {
+    /// Feed a message, a tick or a cancel at `now`.
+    pub fn handle(&mut self, now: Micros, input: Input<'_>) -> Output<Outcome> {
+        self.now = now;
         if matches!(self.state, State::Idle | State::Done) {
             return Output::default();
         }
+        if matches!(input, Input::Tick) {
+            match self.deadline {
+                Some(d) if now >= d => self.deadline = None,
+                // Not due yet (or no timer armed): nothing to do.
+                _ => return Output::wake(self.deadline),
+            }
+        }
+        let step = self.step(input);
+        self.out(step)
+    }
+
+    fn step(&mut self, input: Input<'_>) -> Step {
         match input {
             Input::Cancel => {
                 // Tell the vehicle so it drops the half-received mission and keeps the old.
@@ -211,19 +273,19 @@ impl Upload {
                 };
                 self.finish(send, Outcome::Failed(UploadError::Cancelled))
             }
-            Input::Timer => self.on_timer(),
+            Input::Tick => self.on_timer(),
             Input::Message(sys, comp, msg) => {
                 if sys != self.cfg.target_system
                     || (self.cfg.target_component != 0 && comp != self.cfg.target_component)
                 {
-                    return Output::default();
+                    return Step::default();
                 }
                 self.on_message(msg)
             }
         }
     }
 
-    fn on_message(&mut self, msg: &MavMessage) -> Output {
+    fn on_message(&mut self, msg: &MavMessage) -> Step {
         match (&self.state, msg) {
             (State::Sending { .. }, MavMessage::MISSION_REQUEST_INT(r))
                 if r.mission_type == MISSION =>
@@ -245,7 +307,7 @@ impl Upload {
                     // stale ACK of an earlier transfer): ignore it, the timers carry on.
                     self.stats.ignored += 1;
                     tracing::debug!("MISSION_ACK before all items were requested: ignored");
-                    return Output::default();
+                    return Step::default();
                 }
                 tracing::info!(items = self.items.len(), "mission accepted");
                 self.after_accept()
@@ -258,6 +320,13 @@ impl Upload {
                 self.finish(vec![], Outcome::Failed(UploadError::VerifyMismatch(e)))
             }
             (State::ReadCount, MavMessage::MISSION_COUNT(c)) if c.mission_type == MISSION => {
+                if self.download.is_some() {
+                    if c.count == 0 {
+                        return self.finish(vec![], Outcome::Downloaded(Vec::new()));
+                    }
+                    self.retries_left = self.cfg.retries;
+                    return self.read_next(c.count, 0);
+                }
                 if c.count as usize != self.items.len() {
                     let e = format!(
                         "autopilot holds {} items, we sent {}",
@@ -272,6 +341,18 @@ impl Upload {
             (&State::ReadItem { count, next }, MavMessage::MISSION_ITEM_INT(it))
                 if it.mission_type == MISSION && it.seq == next =>
             {
+                if let Some(got) = &mut self.download {
+                    got.push(it.clone());
+                    self.retries_left = self.cfg.retries;
+                    if next + 1 < count {
+                        return self.read_next(count, next + 1);
+                    }
+                    let got = std::mem::take(got);
+                    return self.finish(
+                        vec![self.ack_msg(MavMissionResult::MAV_MISSION_ACCEPTED)],
+                        Outcome::Downloaded(got),
+                    );
+                }
                 let skip = next == 0 && self.cfg.verify_skip_home;
                 if !skip {
                     if let Err(e) = self.items[next as usize].matches(it) {
@@ -303,18 +384,18 @@ impl Upload {
                             started: true,
                         },
                     ),
-                    MavResult::MAV_RESULT_IN_PROGRESS => Output {
+                    MavResult::MAV_RESULT_IN_PROGRESS => Step {
                         timer: Some(self.cfg.command_timeout),
-                        ..Output::default()
+                        ..Step::default()
                     },
                     r => self.finish(vec![], Outcome::Failed(UploadError::StartRejected(r))),
                 }
             }
-            _ => Output::default(),
+            _ => Step::default(),
         }
     }
 
-    fn on_request(&mut self, seq: u16) -> Output {
+    fn on_request(&mut self, seq: u16) -> Step {
         self.stats.requests += 1;
         let Some(item) = self.items.get(seq as usize) else {
             self.stats.ignored += 1;
@@ -323,7 +404,7 @@ impl Upload {
                 count = self.items.len(),
                 "request for a seq beyond the mission"
             );
-            return Output::default();
+            return Step::default();
         };
         if self.requested[seq as usize] {
             self.stats.duplicate_requests += 1;
@@ -339,7 +420,7 @@ impl Upload {
         let msg = MavMessage::MISSION_ITEM_INT(
             item.to_message(self.cfg.target_system, self.cfg.target_component),
         );
-        Output {
+        Step {
             send: vec![msg],
             timer: Some(if last {
                 self.cfg.mission_timeout
@@ -350,7 +431,7 @@ impl Upload {
         }
     }
 
-    fn on_timer(&mut self) -> Output {
+    fn on_timer(&mut self) -> Step {
         if self.retries_left == 0 {
             let (stage, detail) = match &self.state {
                 State::Sending { last_sent: None } => {
@@ -389,7 +470,7 @@ impl Upload {
         self.retries_left -= 1;
         self.stats.resends += 1;
         match self.state.clone() {
-            State::Sending { last_sent: None } => Output {
+            State::Sending { last_sent: None } => Step {
                 send: vec![self.count_msg()],
                 timer: Some(self.cfg.mission_timeout),
                 outcome: None,
@@ -405,32 +486,32 @@ impl Upload {
                 });
                 out
             }
-            State::ReadCount => Output {
+            State::ReadCount => Step {
                 send: vec![self.request_list_msg()],
                 timer: Some(self.cfg.mission_timeout),
                 outcome: None,
             },
             State::ReadItem { count, next } => self.read_next(count, next),
             State::Starting { confirmation } => self.send_start(confirmation.wrapping_add(1)),
-            State::Idle | State::Done => Output::default(),
+            State::Idle | State::Done => Step::default(),
         }
     }
 
-    fn on_request_resend(&self, seq: u16) -> Output {
-        Output {
+    fn on_request_resend(&self, seq: u16) -> Step {
+        Step {
             send: vec![MavMessage::MISSION_ITEM_INT(
                 self.items[seq as usize]
                     .to_message(self.cfg.target_system, self.cfg.target_component),
             )],
-            ..Output::default()
+            ..Step::default()
         }
     }
 
-    fn after_accept(&mut self) -> Output {
+    fn after_accept(&mut self) -> Step {
         if self.cfg.verify {
             self.state = State::ReadCount;
             self.retries_left = self.cfg.retries;
-            return Output {
+            return Step {
                 send: vec![self.request_list_msg()],
                 timer: Some(self.cfg.mission_timeout),
                 outcome: None,
@@ -439,7 +520,7 @@ impl Upload {
         self.after_verify()
     }
 
-    fn after_verify(&mut self) -> Output {
+    fn after_verify(&mut self) -> Step {
         if self.cfg.start {
             self.retries_left = self.cfg.command_retries;
             return self.send_start(0);
@@ -454,9 +535,9 @@ impl Upload {
         )
     }
 
-    fn send_start(&mut self, confirmation: u8) -> Output {
+    fn send_start(&mut self, confirmation: u8) -> Step {
         self.state = State::Starting { confirmation };
-        Output {
+        Step {
             send: vec![MavMessage::COMMAND_LONG(COMMAND_LONG_DATA {
                 param1: 0.0,
                 param2: 0.0,
@@ -471,9 +552,9 @@ impl Upload {
         }
     }
 
-    fn read_next(&mut self, count: u16, next: u16) -> Output {
+    fn read_next(&mut self, count: u16, next: u16) -> Step {
         self.state = State::ReadItem { count, next };
-        Output {
+        Step {
             send: vec![MavMessage::MISSION_REQUEST_INT(MISSION_REQUEST_INT_DATA {
                 seq: next,
                 target_system: self.cfg.target_system,
@@ -485,14 +566,17 @@ impl Upload {
         }
     }
 
-    fn finish(&mut self, send: Vec<MavMessage>, outcome: Outcome) -> Output {
+    fn finish(&mut self, send: Vec<MavMessage>, outcome: Outcome) -> Step {
         self.state = State::Done;
         match &outcome {
             // The caller reports failures; logging them as warnings too would say it twice.
             Outcome::Failed(e) => tracing::info!(error = %e, "mission transfer failed"),
             Outcome::Accepted { .. } => tracing::info!(?outcome, "mission transfer done"),
+            Outcome::Downloaded(items) => {
+                tracing::info!(items = items.len(), "mission read back")
+            }
         }
-        Output {
+        Step {
             send,
             timer: None,
             outcome: Some(outcome),

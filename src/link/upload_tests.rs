@@ -67,11 +67,30 @@ fn ack(r: MavMissionResult) -> MavMessage {
     })
 }
 
-fn from_ap(u: &mut Upload, m: &MavMessage) -> Output {
-    u.handle(Input::Message(AP.0, AP.1, m))
+type Out = Output<Outcome>;
+
+/// A message from the autopilot, at the machine's current time.
+fn from_ap(u: &mut Upload, m: &MavMessage) -> Out {
+    let now = u.now();
+    u.handle(now, Input::Message(AP.0, AP.1, m))
 }
 
-fn sent_item(o: &Output) -> u16 {
+/// Time passes until the armed timer is due, then the tick.
+fn timer(u: &mut Upload) -> Out {
+    let at = u.deadline().unwrap_or(u.now());
+    u.handle(at, Input::Tick)
+}
+
+/// The timer an output armed, relative to the machine's time.
+fn delay(u: &Upload, o: &Out) -> Option<Duration> {
+    o.wake_at.map(|w| Duration::from_micros(w - u.now()))
+}
+
+fn outcome(o: &Out) -> Option<Outcome> {
+    o.events.first().cloned()
+}
+
+fn sent_item(o: &Out) -> u16 {
     match o.send.as_slice() {
         [MavMessage::MISSION_ITEM_INT(it)] => it.seq,
         other => panic!("expected one item, got {other:?}"),
@@ -81,7 +100,7 @@ fn sent_item(o: &Output) -> u16 {
 #[test]
 fn clean_upload_sends_count_then_each_requested_item() {
     let mut u = Upload::new(items(3), cfg());
-    let o = u.start();
+    let o = u.start(0);
     assert!(matches!(
         o.send[..],
         [MavMessage::MISSION_COUNT(MISSION_COUNT_DATA {
@@ -89,16 +108,16 @@ fn clean_upload_sends_count_then_each_requested_item() {
             ..
         })]
     ));
-    assert_eq!(o.timer, Some(Duration::from_millis(1500)));
+    assert_eq!(delay(&u, &o), Some(Duration::from_millis(1500)));
     for s in 0..3 {
         let o = from_ap(&mut u, &req(s));
         assert_eq!(sent_item(&o), s);
         let want = if s == 2 { 1500 } else { 250 };
-        assert_eq!(o.timer, Some(Duration::from_millis(want)));
+        assert_eq!(delay(&u, &o), Some(Duration::from_millis(want)));
     }
     let o = from_ap(&mut u, &ack(MavMissionResult::MAV_MISSION_ACCEPTED));
     assert_eq!(
-        o.outcome,
+        outcome(&o),
         Some(Outcome::Accepted {
             verified: false,
             started: false
@@ -111,39 +130,39 @@ fn clean_upload_sends_count_then_each_requested_item() {
 #[test]
 fn lost_request_is_recovered_by_resending_the_item() {
     let mut u = Upload::new(items(3), cfg());
-    u.start();
+    u.start(0);
     assert_eq!(sent_item(&from_ap(&mut u, &req(0))), 0);
     // The request for 1 is lost: our item timer fires, we resend item 0, the vehicle asks again.
-    let o = u.handle(Input::Timer);
+    let o = timer(&mut u);
     assert_eq!(sent_item(&o), 0);
-    assert_eq!(o.timer, Some(Duration::from_millis(250)));
+    assert_eq!(delay(&u, &o), Some(Duration::from_millis(250)));
     assert_eq!(sent_item(&from_ap(&mut u, &req(1))), 1);
     assert_eq!(sent_item(&from_ap(&mut u, &req(2))), 2);
     let o = from_ap(&mut u, &ack(MavMissionResult::MAV_MISSION_ACCEPTED));
-    assert!(matches!(o.outcome, Some(Outcome::Accepted { .. })));
+    assert!(matches!(outcome(&o), Some(Outcome::Accepted { .. })));
     assert_eq!(u.stats().resends, 1);
 }
 
 #[test]
 fn lost_count_and_lost_last_item_are_resent() {
     let mut u = Upload::new(items(2), cfg());
-    u.start();
-    let o = u.handle(Input::Timer); // the COUNT was lost
+    u.start(0);
+    let o = timer(&mut u); // the COUNT was lost
     assert!(matches!(o.send[..], [MavMessage::MISSION_COUNT(_)]));
     from_ap(&mut u, &req(0));
     from_ap(&mut u, &req(1));
     // Item 1 lost: no ACK; the 1500 ms timer resends it, then the ACK comes.
-    let o = u.handle(Input::Timer);
+    let o = timer(&mut u);
     assert_eq!(sent_item(&o), 1);
-    assert_eq!(o.timer, Some(Duration::from_millis(1500)));
+    assert_eq!(delay(&u, &o), Some(Duration::from_millis(1500)));
     let o = from_ap(&mut u, &ack(MavMissionResult::MAV_MISSION_ACCEPTED));
-    assert!(matches!(o.outcome, Some(Outcome::Accepted { .. })));
+    assert!(matches!(outcome(&o), Some(Outcome::Accepted { .. })));
 }
 
 #[test]
 fn duplicate_out_of_order_and_legacy_requests_are_all_answered() {
     let mut u = Upload::new(items(4), cfg());
-    u.start();
+    u.start(0);
     for s in [0, 2, 1, 1, 3, 0] {
         assert_eq!(sent_item(&from_ap(&mut u, &req(s))), s);
     }
@@ -157,26 +176,26 @@ fn duplicate_out_of_order_and_legacy_requests_are_all_answered() {
         (3, 1, 1)
     );
     let o = from_ap(&mut u, &ack(MavMissionResult::MAV_MISSION_ACCEPTED));
-    assert!(matches!(o.outcome, Some(Outcome::Accepted { .. })));
+    assert!(matches!(outcome(&o), Some(Outcome::Accepted { .. })));
 }
 
 #[test]
 fn a_premature_accepted_ack_is_not_success() {
     let mut u = Upload::new(items(3), cfg());
-    u.start();
+    u.start(0);
     from_ap(&mut u, &req(0));
     let o = from_ap(&mut u, &ack(MavMissionResult::MAV_MISSION_ACCEPTED));
-    assert_eq!(o.outcome, None);
+    assert_eq!(outcome(&o), None);
     assert!(!u.is_done());
 }
 
 #[test]
 fn error_ack_is_reported_by_name() {
     let mut u = Upload::new(items(3), cfg());
-    u.start();
+    u.start(0);
     from_ap(&mut u, &req(0));
     let o = from_ap(&mut u, &ack(MavMissionResult::MAV_MISSION_NO_SPACE));
-    let Some(Outcome::Failed(e)) = o.outcome else {
+    let Some(Outcome::Failed(e)) = outcome(&o) else {
         panic!("{o:?}")
     };
     assert_eq!(
@@ -193,8 +212,8 @@ fn error_ack_is_reported_by_name() {
 #[test]
 fn messages_from_other_systems_or_mission_types_are_ignored() {
     let mut u = Upload::new(items(1), cfg());
-    u.start();
-    assert!(u.handle(Input::Message(7, 1, &req(0))).send.is_empty());
+    u.start(0);
+    assert!(u.handle(0, Input::Message(7, 1, &req(0))).send.is_empty());
     let fence = MavMessage::MISSION_REQUEST_INT(MISSION_REQUEST_INT_DATA {
         seq: 0,
         target_system: 1,
@@ -207,18 +226,18 @@ fn messages_from_other_systems_or_mission_types_are_ignored() {
 #[test]
 fn silence_fails_after_the_retries_with_a_clear_cause() {
     let mut u = Upload::new(items(3), cfg());
-    let o = u.start();
+    let o = u.start(0);
     assert_eq!(o.send.len(), 1);
     for k in 0..5 {
-        let o = u.handle(Input::Timer);
+        let o = timer(&mut u);
         assert!(
             matches!(o.send[..], [MavMessage::MISSION_COUNT(_)]),
             "resend {k}"
         );
-        assert!(o.outcome.is_none());
+        assert!(outcome(&o).is_none());
     }
-    let o = u.handle(Input::Timer);
-    let Some(Outcome::Failed(e)) = o.outcome else {
+    let o = timer(&mut u);
+    let Some(Outcome::Failed(e)) = outcome(&o) else {
         panic!("{o:?}")
     };
     assert!(matches!(
@@ -233,22 +252,22 @@ fn silence_fails_after_the_retries_with_a_clear_cause() {
         e.to_string(),
         "mission upload: no answer after 5 retries to MISSION_COUNT"
     );
-    assert!(u.handle(Input::Timer).send.is_empty(), "done means done");
+    assert!(timer(&mut u).send.is_empty(), "done means done");
 }
 
 #[test]
 fn progress_resets_the_retry_budget() {
     let mut u = Upload::new(items(3), cfg());
-    u.start();
+    u.start(0);
     for _ in 0..4 {
-        u.handle(Input::Timer);
+        timer(&mut u);
     }
     from_ap(&mut u, &req(0));
     for _ in 0..5 {
-        assert!(u.handle(Input::Timer).outcome.is_none());
+        assert!(outcome(&timer(&mut u)).is_none());
     }
-    let o = u.handle(Input::Timer);
-    let Some(Outcome::Failed(e)) = o.outcome else {
+    let o = timer(&mut u);
+    let Some(Outcome::Failed(e)) = outcome(&o) else {
         panic!()
     };
     assert!(
@@ -260,9 +279,9 @@ fn progress_resets_the_retry_budget() {
 #[test]
 fn cancel_tells_the_vehicle_and_ends() {
     let mut u = Upload::new(items(3), cfg());
-    u.start();
+    u.start(0);
     from_ap(&mut u, &req(0));
-    let o = u.handle(Input::Cancel);
+    let o = u.handle(0, Input::Cancel);
     assert!(matches!(
         o.send[..],
         [MavMessage::MISSION_ACK(MISSION_ACK_DATA {
@@ -270,7 +289,7 @@ fn cancel_tells_the_vehicle_and_ends() {
             ..
         })]
     ));
-    assert_eq!(o.outcome, Some(Outcome::Failed(UploadError::Cancelled)));
+    assert_eq!(outcome(&o), Some(Outcome::Failed(UploadError::Cancelled)));
     assert!(from_ap(&mut u, &req(1)).send.is_empty());
 }
 
@@ -306,7 +325,7 @@ fn verify_reads_back_and_start_counts_confirmations() {
             ..cfg()
         },
     );
-    u.start();
+    u.start(0);
     from_ap(&mut u, &req(0));
     from_ap(&mut u, &req(1));
     let o = from_ap(&mut u, &ack(MavMissionResult::MAV_MISSION_ACCEPTED));
@@ -320,7 +339,7 @@ fn verify_reads_back_and_start_counts_confirmations() {
         })]
     ));
     // Read-back item lost once: the request is repeated.
-    let o = u.handle(Input::Timer);
+    let o = timer(&mut u);
     assert!(matches!(
         o.send[..],
         [MavMessage::MISSION_REQUEST_INT(MISSION_REQUEST_INT_DATA {
@@ -330,7 +349,7 @@ fn verify_reads_back_and_start_counts_confirmations() {
     ));
     from_ap(&mut u, &item_msg(&its[0]));
     let o = from_ap(&mut u, &item_msg(&its[1]));
-    let confirmation = |o: &Output| match o.send.last() {
+    let confirmation = |o: &Out| match o.send.last() {
         Some(MavMessage::COMMAND_LONG(c)) => {
             assert_eq!(c.command, MavCmd::MAV_CMD_MISSION_START);
             c.confirmation
@@ -339,13 +358,13 @@ fn verify_reads_back_and_start_counts_confirmations() {
     };
     assert!(matches!(o.send[0], MavMessage::MISSION_ACK(_)));
     assert_eq!(confirmation(&o), 0);
-    assert_eq!(confirmation(&u.handle(Input::Timer)), 1);
-    assert_eq!(confirmation(&u.handle(Input::Timer)), 2);
+    assert_eq!(confirmation(&timer(&mut u)), 1);
+    assert_eq!(confirmation(&timer(&mut u)), 2);
     let o = from_ap(&mut u, &start_ack(MavResult::MAV_RESULT_IN_PROGRESS));
-    assert!(o.outcome.is_none() && o.timer.is_some());
+    assert!(outcome(&o).is_none() && delay(&u, &o).is_some());
     let o = from_ap(&mut u, &start_ack(MavResult::MAV_RESULT_ACCEPTED));
     assert_eq!(
-        o.outcome,
+        outcome(&o),
         Some(Outcome::Accepted {
             verified: true,
             started: true
@@ -361,7 +380,7 @@ fn verify_mismatch_and_start_refusal_are_failures() {
         ..cfg()
     };
     let mut u = Upload::new(its.clone(), c.clone());
-    u.start();
+    u.start(0);
     from_ap(&mut u, &req(0));
     from_ap(&mut u, &req(1));
     from_ap(&mut u, &ack(MavMissionResult::MAV_MISSION_ACCEPTED));
@@ -369,18 +388,18 @@ fn verify_mismatch_and_start_refusal_are_failures() {
     let mut wrong = its[0];
     wrong.z = -9.0;
     let o = from_ap(&mut u, &item_msg(&wrong));
-    let Some(Outcome::Failed(UploadError::VerifyMismatch(m))) = o.outcome else {
+    let Some(Outcome::Failed(UploadError::VerifyMismatch(m))) = outcome(&o) else {
         panic!("{o:?}")
     };
     assert!(m.contains("item 0: z -9"), "{m}");
 
     let mut u = Upload::new(its.clone(), c);
-    u.start();
+    u.start(0);
     from_ap(&mut u, &req(0));
     from_ap(&mut u, &req(1));
     from_ap(&mut u, &ack(MavMissionResult::MAV_MISSION_ACCEPTED));
     let o = from_ap(&mut u, &ack(MavMissionResult::MAV_MISSION_DENIED));
-    let Some(Outcome::Failed(UploadError::VerifyMismatch(m))) = o.outcome else {
+    let Some(Outcome::Failed(UploadError::VerifyMismatch(m))) = outcome(&o) else {
         panic!("{o:?}")
     };
     assert!(m.contains("MAV_MISSION_DENIED"), "{m}");
@@ -392,12 +411,12 @@ fn verify_mismatch_and_start_refusal_are_failures() {
             ..cfg()
         },
     );
-    u.start();
+    u.start(0);
     from_ap(&mut u, &req(0));
     from_ap(&mut u, &req(1));
     from_ap(&mut u, &ack(MavMissionResult::MAV_MISSION_ACCEPTED));
     let o = from_ap(&mut u, &start_ack(MavResult::MAV_RESULT_DENIED));
-    let Some(Outcome::Failed(e)) = o.outcome else {
+    let Some(Outcome::Failed(e)) = outcome(&o) else {
         panic!()
     };
     assert!(e.to_string().contains("MAV_RESULT_DENIED"));
@@ -419,10 +438,10 @@ fn lossy_link_upload_delivers_exactly_the_items() {
         );
         let mut got: Vec<Option<MissionItem>> = vec![None; 12];
         let mut vehicle_next: Option<u16> = None; // what the vehicle asks for next
-        let mut out = u.start();
+        let mut out = u.start(0);
         let mut outcome = None;
         for _round in 0..2000 {
-            if let Some(o) = out.outcome.take() {
+            if let Some(o) = out.events.pop() {
                 outcome = Some(o);
                 break;
             }
@@ -470,15 +489,12 @@ fn lossy_link_upload_delivers_exactly_the_items() {
                 .filter(|_| !rng.random_bool(0.2))
                 .collect();
             if delivered.is_empty() {
-                out = u.handle(Input::Timer);
+                out = timer(&mut u);
             } else {
                 out = Output::default();
                 for r in &delivered {
                     let o = from_ap(&mut u, r);
-                    out.send.extend(o.send);
-                    if o.outcome.is_some() {
-                        out.outcome = o.outcome;
-                    }
+                    out.merge(o);
                 }
             }
         }
@@ -493,4 +509,39 @@ fn lossy_link_upload_delivers_exactly_the_items() {
         let got: Vec<MissionItem> = got.into_iter().map(|g| g.expect("every item")).collect();
         assert_eq!(got, its, "seed {seed}");
     }
+}
+
+/// A download reads what the autopilot holds, whatever it is, and ACKs the transfer; an
+/// empty mission is an empty list.
+#[test]
+fn download_collects_the_autopilots_items() {
+    let its = items(3);
+    let mut u = Upload::download(cfg());
+    let o = u.start(5_000_000);
+    assert!(matches!(o.send[..], [MavMessage::MISSION_REQUEST_LIST(_)]));
+    assert_eq!(o.wake_at, Some(6_500_000));
+    // An early tick does nothing; the due one asks again.
+    assert!(u.handle(6_000_000, Input::Tick).send.is_empty());
+    assert!(matches!(
+        timer(&mut u).send[..],
+        [MavMessage::MISSION_REQUEST_LIST(_)]
+    ));
+    from_ap(&mut u, &count(3));
+    from_ap(&mut u, &item_msg(&its[0]));
+    // Out of order: not the one asked for, ignored.
+    assert!(from_ap(&mut u, &item_msg(&its[2])).send.is_empty());
+    from_ap(&mut u, &item_msg(&its[1]));
+    let o = from_ap(&mut u, &item_msg(&its[2]));
+    assert!(matches!(o.send[..], [MavMessage::MISSION_ACK(_)]));
+    let Some(Outcome::Downloaded(got)) = outcome(&o) else {
+        panic!("{o:?}")
+    };
+    let seqs: Vec<u16> = got.iter().map(|i| i.seq).collect();
+    assert_eq!(seqs, vec![0, 1, 2]);
+    assert_eq!(got[1].x, its[1].x);
+
+    let mut u = Upload::download(cfg());
+    u.start(0);
+    let o = from_ap(&mut u, &count(0));
+    assert_eq!(outcome(&o), Some(Outcome::Downloaded(vec![])));
 }

@@ -538,8 +538,11 @@ print(d.MAVLink_bathyplan_plan_decision_message(1, 191, msg.plan_id, d.BATHYPLAN
     let mut dec = bathyplan::link::codec::Decoder::new();
     dec.push(&bytes);
     let f = dec.next().expect("decision frame");
-    let mut a = Approval::new(4242, p, std::time::Duration::from_secs(2));
-    assert_eq!(a.on_message(&f.message), Some(Decision::Approved));
+    let mut a = Approval::new(4242, p, std::time::Duration::from_secs(2), (1, 191));
+    a.start(0);
+    let input =
+        bathyplan::link::machine::Input::Message(f.system_id(), f.component_id(), &f.message);
+    assert_eq!(a.handle(0, input).events, vec![Decision::Approved]);
 }
 
 /// Without --depth or --altitude, `upload` flies the configured `link.depth_m` (or
