@@ -37,7 +37,7 @@
 //!   signing), [`link::peer`] (heartbeats), [`link::mission`] (dives → items),
 //!   [`link::upload`] (the upload state machine), [`link::monitor`], [`link::approval`]
 //!   (operator approval of a plan), [`link::transport`] (serial/UDP/TCP, reopening) and
-//!   [`link::drive`] (runs the state machines on a transport).
+//!   [`link::session`] (the one task that runs the machines, [`link::machine`]'s shape, on a port).
 //! - [`sim`]: the simulator — [`sim::scenario`], [`sim::vehicle`], [`sim::autopilot`],
 //!   [`sim::sonar_model`] and [`sim::dvl_model`] (its own forward models), [`sim::s81`],
 //!   [`sim::engine`] (one simulated clock), [`sim::truth`], and the live shell
