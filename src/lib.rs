@@ -63,6 +63,7 @@
 pub mod cli;
 pub mod config;
 pub mod csvtext;
+pub mod daemon;
 pub mod error;
 pub mod formats;
 pub mod fusion;
@@ -76,6 +77,7 @@ pub mod nav;
 pub mod plan;
 pub mod points;
 pub mod policy;
+pub mod serial;
 pub mod sim;
 pub mod sonar;
 pub mod stream;

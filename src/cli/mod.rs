@@ -15,6 +15,7 @@ pub mod map;
 pub mod monitor;
 pub mod plan;
 pub mod recon;
+pub mod run;
 pub mod sim;
 pub mod upload;
 
@@ -63,6 +64,8 @@ pub enum Command {
     Monitor(monitor::Args),
     /// Simulated EcoMapper on pseudo-terminals (or offline recording of a plan).
     Sim(sim::Args),
+    /// The onboard daemon: map while diving, decide and re-plan at each surfacing, upload.
+    Run(run::Args),
 }
 
 /// Entry point for `main.rs`.
@@ -112,5 +115,6 @@ fn run(cli: Cli) -> anyhow::Result<()> {
         Command::Upload(a) => upload::run(a, &cfg),
         Command::Monitor(a) => monitor::run(a, &cfg),
         Command::Sim(a) => sim::run(a, &cfg),
+        Command::Run(a) => run::run(a, &cfg),
     }
 }

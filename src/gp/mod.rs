@@ -1,7 +1,7 @@
 //! Gaussian-process depth map: kernel, exact GP, hyperparameter learning, local approximation
 //! and the incremental [`DepthMap`] over a grid.
 //!
-//! Conventions (see DESIGN.md): squared-exponential kernel with one length scale per input
+//! Conventions: squared-exponential kernel with one length scale per input
 //! dimension, inputs `(x, y)` or `(x, y, z̄)`; constant prior mean = mean of the training
 //! depths; variances are of the latent depth (no observation noise added), m².
 

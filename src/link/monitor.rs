@@ -167,6 +167,13 @@ impl Monitor {
                     // h_acc (mm) when the extension is present, else eph (HDOP × 100) unknown.
                     let h_acc = (g.h_acc > 0).then(|| g.h_acc as f64 / 1000.0);
                     let ll = LatLon::from_deg_e7(g.lat, g.lon);
+                    // The fix's own time when the receiver gives Unix time (after 2001), so it
+                    // lines up with the sensor records' clocks; else the receive time.
+                    let t_us = if g.time_usec > 1_000_000_000_000_000 {
+                        g.time_usec
+                    } else {
+                        t_us
+                    };
                     let fix = GpsFix {
                         t_us,
                         lat: ll.lat,

@@ -1,6 +1,6 @@
 //! The simulator's `.81S` records: its ping ([`SimPing`], 0–127 intensities from its own
 //! forward model) and navigation put into a [`Ping`] and written by the decoder module's one
-//! encoder, [`crate::sonar::s81::encode_record_with`] (layout in FORMATS.md).
+//! encoder, [`crate::sonar::s81::encode_record_with`] (layout in the `sonar::s81` module docs).
 
 use crate::geo::LatLon;
 use crate::sonar::s81::{encode_record_with, RecordExtras};

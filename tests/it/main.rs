@@ -1,6 +1,7 @@
 //! The one integration-test binary: CLI, reference comparisons, HIL over ptys, replay.
 
 mod common;
+mod daemon;
 mod decode;
 mod hil;
 mod link;

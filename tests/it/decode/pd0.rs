@@ -131,7 +131,7 @@ fn pd0_real_file_matches_independent_reader_and_reports_truncated_tail() {
             assert!((d.altitude.unwrap() - mean).abs() < 1e-12);
         }
     }
-    // FORMATS.md: 898 ensembles with a valid 4-beam solution; 3 more are 3-beam solutions.
+    // The recording's description: 898 ensembles with a valid 4-beam solution; 3 more are 3-beam solutions.
     assert_eq!(four_beam, 898);
     assert_eq!(three_beam, 901);
     // Altitude needs three beams; bottom at ~7–10 m where tracked.

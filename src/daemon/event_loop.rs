@@ -1,0 +1,547 @@
+//! The daemon's one event loop: it opens the ports, starts the tasks and the worker, merges
+//! their outputs into mission events, feeds the [`Machine`] and carries out its actions
+//! (uploads through the link session, jobs to the worker, files in the state directory).
+
+use std::future::Future;
+use std::sync::Arc;
+use std::time::{Duration, Instant};
+
+use serde::Serialize;
+use tokio::sync::{mpsc, oneshot, watch};
+
+use crate::gp::Hyper;
+use crate::link::dialect::{BathyplanState, MavMessage, MavSeverity, STATUSTEXT_DATA};
+use crate::link::mission::{build, Mission, MissionOptions, Vertical};
+use crate::link::monitor::{MonitorEvent, VehicleState};
+use crate::link::peer::PeerEvent;
+use crate::link::session::{run_session, SessionCommand, SessionEvent};
+use crate::link::transport::{LinkIo, LinkOptions};
+use crate::link::upload::Outcome;
+use crate::mission::machine::{Action, Event, Machine, MissionDive, Phase, Settings};
+use crate::plan::PlanFile;
+use crate::policy::Choice;
+
+use super::sensors::{read_port, Port, PortStats};
+use super::setup::{DaemonError, Prepared};
+use super::shutdown;
+use super::state_dir::StateDir;
+use super::worker::{Job, Reply, SnapshotReport, Worker, WorkerSetup, WorkerShared};
+
+/// `mission.json`: how the mission ended.
+#[derive(Debug, Clone, Serialize)]
+pub struct MissionReport {
+    pub status: String,
+    pub policy: String,
+    pub budget: usize,
+    pub dives: Vec<MissionDive>,
+    pub final_total_variance: Option<f64>,
+    pub plans: u32,
+    pub uploads: u32,
+    pub wall_s: f64,
+    pub cpu_s: f64,
+}
+
+#[derive(Debug, Clone, Serialize)]
+struct Status<'a> {
+    phase: Phase,
+    dives_flown: usize,
+    budget: usize,
+    upload: u32,
+    plans: u32,
+    autopilot: &'a str,
+    vehicle: VehicleSummary,
+    total_variance: Option<f64>,
+    last_snapshot: Option<&'a SnapshotReport>,
+    sonar: PortStats,
+    dvl: PortStats,
+    worker_jobs_waiting: usize,
+    uptime_s: f64,
+    unix_time: f64,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    ended: Option<&'a str>,
+}
+
+#[derive(Debug, Clone, Default, Serialize)]
+struct VehicleSummary {
+    depth: Option<f64>,
+    lat: Option<f64>,
+    lon: Option<f64>,
+    armed: Option<bool>,
+    mode: Option<u32>,
+    mission_current: Option<u16>,
+}
+
+impl From<&VehicleState> for VehicleSummary {
+    fn from(v: &VehicleState) -> Self {
+        VehicleSummary {
+            depth: v.depth,
+            lat: v.lat,
+            lon: v.lon,
+            armed: v.armed,
+            mode: v.custom_mode,
+            mission_current: v.mission_current,
+        }
+    }
+}
+
+fn unix_s() -> f64 {
+    std::time::SystemTime::now()
+        .duration_since(std::time::UNIX_EPOCH)
+        .map(|d| d.as_secs_f64())
+        .unwrap_or(0.0)
+}
+
+fn cpu_s() -> f64 {
+    // SAFETY: getrusage fills the struct we pass.
+    let mut ru: libc::rusage = unsafe { std::mem::zeroed() };
+    if unsafe { libc::getrusage(libc::RUSAGE_SELF, &mut ru) } != 0 {
+        return 0.0;
+    }
+    let t = |v: libc::timeval| v.tv_sec as f64 + v.tv_usec as f64 * 1e-6;
+    t(ru.ru_utime) + t(ru.ru_stime)
+}
+
+fn status_text(text: &str) -> MavMessage {
+    let mut t: String = text.chars().take(50).collect();
+    while t.len() > 50 {
+        t.pop();
+    }
+    MavMessage::STATUSTEXT(STATUSTEXT_DATA {
+        severity: MavSeverity::MAV_SEVERITY_INFO,
+        text: t.as_str().into(),
+        ..Default::default()
+    })
+}
+
+/// Run the mission until it ends (and, without `exit_when_done`, until `shutdown`).
+pub async fn run(
+    p: Prepared,
+    shutdown_signal: impl Future<Output = ()>,
+) -> Result<MissionReport, DaemonError> {
+    let t_start = Instant::now();
+    let cpu0 = cpu_s();
+    let cfg = &p.cfg;
+    // Open every port before anything is written: a wrong path is one clear line.
+    let open = |what: &'static str, (path, baud): &(String, u32)| {
+        crate::serial::open(path, *baud).map_err(|e| DaemonError::Port {
+            what,
+            path: path.clone(),
+            error: e.to_string(),
+        })
+    };
+    let sonar_fd = open("sonar", &p.sonar)?;
+    let dvl_fd = open("DVL", &p.dvl)?;
+    let link_opts = LinkOptions::from_config(&cfg.link)
+        .map_err(|e| DaemonError::Config(format!("link.signing_key_file: {e}")))?;
+    let io = LinkIo::connect(p.link.clone(), link_opts)
+        .await
+        .map_err(|e| DaemonError::Link(format!("{:?}: {e}", p.link)))?;
+    let state = StateDir::create(&p.state)?;
+    let notify = super::notify::Notifier::from_env();
+
+    let (trigger, shutdown) = shutdown::channel();
+
+    // The worker thread.
+    let shared = Arc::new(WorkerShared::default());
+    let m = &cfg.mission;
+    let setup = WorkerSetup {
+        frame: p.frame,
+        grid: p.grid,
+        map: cfg.map.clone(),
+        plan: cfg.plan.clone(),
+        recon: cfg.recon.clone(),
+        policy: cfg.policy.clone(),
+        prior: Hyper::new(
+            m.prior_signal_std,
+            m.prior_noise_std,
+            vec![m.prior_length_scale; 2],
+        ),
+        learn_min_points: m.learn_min_points,
+        plan_time_limit: Duration::from_secs_f64(m.plan_time_limit_s),
+        origin: [p.origin.lat, p.origin.lon],
+        seed: cfg.map.seed,
+    };
+    let worker = Worker::new(setup, state.clone(), shared.clone()).map_err(DaemonError::Config)?;
+    let (jobs, jobs_rx) = crossbeam_channel::unbounded::<Job>();
+    let (reply_tx, mut replies) = mpsc::unbounded_channel::<Reply>();
+    let worker_thread = std::thread::Builder::new()
+        .name("bathyplan-worker".into())
+        .spawn(move || worker.run(jobs_rx, reply_tx))
+        .map_err(|e| DaemonError::Config(format!("cannot start the worker thread: {e}")))?;
+
+    // Sensor readers.
+    let (sonar_st_tx, sonar_st) = watch::channel(PortStats::default());
+    let (dvl_st_tx, dvl_st) = watch::channel(PortStats::default());
+    let sonar_task = tokio::spawn(read_port(
+        Port {
+            path: p.sonar.0.clone(),
+            baud: p.sonar.1,
+            decoder: cfg.ports.sonar_format.decoder(),
+        },
+        sonar_fd,
+        jobs.clone(),
+        move |mut ping: crate::sonar::Ping, now_us| {
+            // Bare head replies carry no time: stamp them on arrival.
+            if ping.t_us == 0 {
+                ping.t_us = now_us;
+            }
+            Job::Ping(ping)
+        },
+        sonar_st_tx,
+        shutdown.clone(),
+    ));
+    let dvl_task = tokio::spawn(read_port(
+        Port {
+            path: p.dvl.0.clone(),
+            baud: p.dvl.1,
+            decoder: cfg.ports.dvl_format.decoder(),
+        },
+        dvl_fd,
+        jobs.clone(),
+        |mut rec: crate::nav::DvlRecord, now_us| {
+            if rec.t_us == 0 {
+                rec.t_us = now_us;
+            }
+            Job::Dvl(rec)
+        },
+        dvl_st_tx,
+        shutdown.clone(),
+    ));
+
+    // The link session.
+    let (cmd, cmd_rx) = mpsc::channel::<SessionCommand>(64);
+    let (ev_tx, mut events) = mpsc::channel::<SessionEvent>(256);
+    let (vs_tx, vehicle) = watch::channel(VehicleState::default());
+    let link_cfg = cfg.link.clone();
+    let mut link_shutdown = shutdown.clone();
+    let link_task = tokio::spawn(async move {
+        run_session(io, &link_cfg, cmd_rx, ev_tx, vs_tx, async move {
+            link_shutdown.wait().await
+        })
+        .await
+    });
+
+    let mut machine = Machine::new(Settings {
+        budget: m.budget,
+        initial: p.initial.clone(),
+        policy: cfg.policy.clone(),
+        upload_attempts: m.upload_attempts,
+        upload_retry_ms: (m.upload_retry_s * 1000.0) as u64,
+    });
+    let opts = MissionOptions {
+        vertical: if cfg.link.altitude_m > 0.0 {
+            Vertical::Altitude(cfg.link.altitude_m)
+        } else {
+            Vertical::Depth(cfg.link.depth_m)
+        },
+        home_item: cfg.link.home_item,
+        acceptance_radius: cfg.link.acceptance_radius_m,
+    };
+    let (up_tx, mut up_rx) = mpsc::unbounded_channel::<(u32, Result<(), String>)>();
+    let (chk_tx, mut chk_rx) = mpsc::unbounded_channel::<(u32, bool)>();
+    let mut mission_upload: Option<(u32, Mission)> = None;
+    let mut wake: Option<tokio::time::Instant> = None;
+    let mut last_snapshot: Option<SnapshotReport> = None;
+    let mut alive = false;
+    let mut finishing: Option<String> = None;
+    let mut report: Option<MissionReport> = None;
+    let mut status_tick = tokio::time::interval(Duration::from_secs(1));
+    status_tick.set_missed_tick_behavior(tokio::time::MissedTickBehavior::Skip);
+    tokio::pin!(shutdown_signal);
+    let mut signalled = false;
+    let policy = cfg.policy.kind.name().to_string();
+    notify.ready();
+    notify.status("waiting for the autopilot");
+    // A worker busy with one job longer than this is stuck: no more watchdog pings.
+    let stuck_after = Duration::from_secs_f64(30.0 + 4.0 * m.plan_time_limit_s);
+    tracing::info!(
+        policy = %policy,
+        budget = m.budget,
+        initial = p.initial.len(),
+        state = %state.root().display(),
+        "daemon started; waiting for the autopilot"
+    );
+
+    loop {
+        let mut evs: Vec<Event> = Vec::new();
+        tokio::select! {
+            _ = &mut shutdown_signal, if !signalled => {
+                signalled = true;
+                tracing::info!("stop requested");
+                if report.is_some() {
+                    break;
+                }
+                evs.push(Event::Stop);
+            }
+            Some(ev) = events.recv() => match ev {
+                SessionEvent::Peer(PeerEvent::Found { system_id, .. }) => {
+                    tracing::info!(system_id, "autopilot found");
+                    alive = true;
+                    evs.push(Event::AutopilotFound);
+                }
+                SessionEvent::Peer(PeerEvent::Lost { system_id }) => {
+                    tracing::warn!(system_id, "autopilot lost");
+                    alive = false;
+                    evs.push(Event::AutopilotLost);
+                }
+                SessionEvent::Vehicle(MonitorEvent::Surfaced { dive, .. }) => {
+                    if let Some((upload, _)) = &mission_upload {
+                        tracing::info!(upload, dive, "surfaced: dive finished");
+                        evs.push(Event::Surfaced { upload: *upload, index: dive });
+                    }
+                }
+                SessionEvent::Vehicle(MonitorEvent::GpsFix(fix)) => {
+                    let _ = jobs.send(Job::Fix(fix));
+                }
+                SessionEvent::Vehicle(MonitorEvent::StatusText(sev, text)) => {
+                    tracing::info!(?sev, %text, "autopilot says");
+                }
+                SessionEvent::Vehicle(other) => tracing::debug!(?other, "vehicle"),
+            },
+            r = replies.recv() => match r {
+                None => {
+                    tracing::error!("the worker thread ended unexpectedly");
+                    break;
+                }
+                Some(Reply::Snapshot(s)) => {
+                    tracing::info!(done = s.done, total_variance = s.total_variance, refresh_ms = s.refresh_ms, points = s.points, "map snapshot written");
+                    last_snapshot = Some(s);
+                }
+                Some(Reply::Decided { gen, choice, plan_id, dives, record }) => {
+                    let line = serde_json::json!({
+                        "dive": record.dive,
+                        "policy": policy,
+                        "decision": record.decision,
+                        "reason": record.reason,
+                        "total_variance": record.figures.total_variance,
+                        "kept_reduction": record.figures.kept_reduction,
+                        "fresh_reduction": record.figures.fresh_reduction,
+                        "hyper_change": record.figures.hyper_change,
+                        "hyper": record.hyper,
+                        "relearned": record.relearned,
+                        "plan_id": record.plan_id,
+                        "timings_ms": record.timings_ms,
+                        "unix_time": unix_s(),
+                    });
+                    if let Err(e) = state.append_jsonl("decisions.jsonl", &line) {
+                        tracing::error!(error = %e, "decision not recorded");
+                    }
+                    let word = if choice == Choice::Replan { "replan" } else { "keep" };
+                    tracing::info!(dive = record.dive, decision = word, reason = %record.reason, ms = record.timings_ms.total, "decision");
+                    let _ = cmd.try_send(SessionCommand::Send(status_text(&format!(
+                        "bp: dive {} {word}: {}", record.dive, record.reason
+                    ))));
+                    evs.push(Event::Decided { gen, choice, plan_id, dives });
+                }
+                Some(Reply::PlanFailed { gen, error }) => {
+                    tracing::error!(%error, "planning failed");
+                    evs.push(Event::PlanFailed { gen, error });
+                }
+                Some(Reply::Warning(w)) => tracing::warn!(warning = %w, "worker"),
+                Some(Reply::Finished(s)) => {
+                    last_snapshot = Some(s.clone());
+                    let r = MissionReport {
+                        status: finishing.clone().unwrap_or_else(|| "completed".into()),
+                        policy: policy.clone(),
+                        budget: m.budget,
+                        dives: machine.flown().to_vec(),
+                        final_total_variance: Some(s.total_variance),
+                        plans: machine.plans(),
+                        uploads: machine.batch().0,
+                        wall_s: t_start.elapsed().as_secs_f64(),
+                        cpu_s: cpu_s() - cpu0,
+                    };
+                    if let Err(e) = state.write_json("mission.json", &r) {
+                        tracing::error!(error = %e, "mission.json not written");
+                    }
+                    tracing::info!(status = %r.status, dives = r.dives.len(), total_variance = s.total_variance, "mission over");
+                    let _ = cmd.try_send(SessionCommand::Send(status_text(&format!("bp: mission {}", r.status))));
+                    report = Some(r);
+                    if p.exit_when_done || signalled {
+                        break;
+                    }
+                }
+            },
+            Some((upload, result)) = up_rx.recv() => {
+                match &result {
+                    Ok(()) => tracing::info!(upload, "mission accepted and started"),
+                    Err(e) => tracing::warn!(upload, error = %e, "upload failed"),
+                }
+                evs.push(Event::Uploaded { upload, result });
+            }
+            Some((upload, holds_mission)) = chk_rx.recv() => {
+                evs.push(Event::MissionCheck { upload, holds_mission });
+            }
+            _ = async { tokio::time::sleep_until(wake.expect("guarded")).await }, if wake.is_some() => {
+                wake = None;
+                evs.push(Event::Tick);
+            }
+            _ = status_tick.tick() => {
+                let busy = shared.busy_since_us.load(std::sync::atomic::Ordering::Relaxed);
+                if notify.watchdog().is_some() {
+                    if super::notify::worker_alive(busy, (unix_s() * 1e6) as u64, stuck_after) {
+                        notify.watchdog_ping();
+                    } else {
+                        tracing::error!("the worker thread is stuck; withholding the watchdog ping");
+                    }
+                }
+                notify.status(&format!(
+                    "{:?}: {} of {} dives flown",
+                    machine.phase(),
+                    machine.flown().len(),
+                    m.budget
+                ));
+                let v = vehicle.borrow().clone();
+                let st = Status {
+                    phase: machine.phase(),
+                    dives_flown: machine.flown().len(),
+                    budget: m.budget,
+                    upload: machine.batch().0,
+                    plans: machine.plans(),
+                    autopilot: if alive { "alive" } else { "lost" },
+                    vehicle: VehicleSummary::from(&v),
+                    total_variance: last_snapshot.as_ref().map(|s| s.total_variance),
+                    last_snapshot: last_snapshot.as_ref(),
+                    sonar: sonar_st.borrow().clone(),
+                    dvl: dvl_st.borrow().clone(),
+                    worker_jobs_waiting: jobs.len(),
+                    uptime_s: t_start.elapsed().as_secs_f64(),
+                    unix_time: unix_s(),
+                    ended: report.as_ref().map(|r| r.status.as_str()),
+                };
+                if let Err(e) = state.write_json("status.json", &st) {
+                    tracing::warn!(error = %e, "status.json not written");
+                }
+                let bstate = match machine.phase() {
+                    Phase::WaitingAutopilot => BathyplanState::BATHYPLAN_STATE_IDLE,
+                    Phase::Uploading | Phase::RetryWait => BathyplanState::BATHYPLAN_STATE_UPLOADING,
+                    Phase::Diving => BathyplanState::BATHYPLAN_STATE_DIVING,
+                    Phase::Deciding => BathyplanState::BATHYPLAN_STATE_PLANNING,
+                    Phase::Done => BathyplanState::BATHYPLAN_STATE_DONE,
+                };
+                let _ = cmd.try_send(SessionCommand::Send(crate::link::approval::status(
+                    bstate,
+                    machine.plans(),
+                    machine.flown().len() as u16,
+                    m.budget as u16,
+                    last_snapshot.as_ref().map(|s| s.total_variance),
+                )));
+            }
+        }
+        // Carry out what the machine wants, feeding back what follows at once.
+        while let Some(ev) = evs.pop() {
+            for a in machine.handle(ev) {
+                match a {
+                    Action::Upload { upload, dives } => {
+                        let plan = PlanFile::new(dives);
+                        match build(&plan, &p.frame, &opts) {
+                            Ok(mission) => {
+                                tracing::info!(
+                                    upload,
+                                    dives = plan.dives.len(),
+                                    items = mission.items.len(),
+                                    "uploading"
+                                );
+                                let _ = cmd.send(SessionCommand::SetMission(mission.clone())).await;
+                                let (tx, rx) = oneshot::channel();
+                                let _ = cmd
+                                    .send(SessionCommand::Upload {
+                                        items: mission.items.clone(),
+                                        verify: true,
+                                        start: true,
+                                        reply: tx,
+                                    })
+                                    .await;
+                                mission_upload = Some((upload, mission));
+                                let up_tx = up_tx.clone();
+                                tokio::spawn(async move {
+                                    let r = match rx.await {
+                                        Ok(Outcome::Accepted { .. }) => Ok(()),
+                                        Ok(Outcome::Failed(e)) => Err(e.to_string()),
+                                        Ok(other) => Err(format!("unexpected outcome {other:?}")),
+                                        Err(_) => Err("the link task ended".into()),
+                                    };
+                                    let _ = up_tx.send((upload, r));
+                                });
+                            }
+                            Err(e) => evs.push(Event::Uploaded {
+                                upload,
+                                result: Err(format!("mission: {e}")),
+                            }),
+                        }
+                    }
+                    Action::Snapshot { done } => {
+                        let _ = jobs.send(Job::Snapshot { done });
+                    }
+                    Action::Decide {
+                        gen,
+                        done,
+                        first,
+                        kept,
+                        to_plan,
+                        flown,
+                    } => {
+                        tracing::info!(
+                            done,
+                            to_plan,
+                            first,
+                            "surfaced at a decision point; deciding"
+                        );
+                        let _ = jobs.send(Job::Decide {
+                            gen,
+                            done,
+                            first,
+                            kept,
+                            to_plan,
+                            flown,
+                        });
+                    }
+                    Action::CheckMission { upload } => {
+                        let expected = mission_upload.as_ref().map_or(0, |(_, m)| m.items.len());
+                        let (tx, rx) = oneshot::channel();
+                        let _ = cmd.send(SessionCommand::ReadBack { reply: tx }).await;
+                        let chk_tx = chk_tx.clone();
+                        tokio::spawn(async move {
+                            let holds =
+                                matches!(rx.await, Ok(Ok(items)) if items.len() == expected);
+                            let _ = chk_tx.send((upload, holds));
+                        });
+                    }
+                    Action::Wake { after_ms } => {
+                        wake = Some(tokio::time::Instant::now() + Duration::from_millis(after_ms));
+                    }
+                    Action::Say(text) => {
+                        tracing::info!(%text, "mission");
+                        let _ =
+                            cmd.try_send(SessionCommand::Send(status_text(&format!("bp: {text}"))));
+                    }
+                    Action::Finish { status } => {
+                        tracing::info!(%status, "mission finishing");
+                        finishing = Some(status);
+                        if signalled {
+                            shared
+                                .stop
+                                .store(true, std::sync::atomic::Ordering::Relaxed);
+                        }
+                        let _ = jobs.send(Job::Finish);
+                    }
+                }
+            }
+        }
+    }
+
+    notify.stopping();
+    trigger.trigger();
+    drop(jobs);
+    let sonar = sonar_task.await.ok();
+    let dvl = dvl_task.await.ok();
+    let link = link_task.await.ok();
+    let _ = worker_thread.join();
+    if let Some((io, st)) = &link {
+        tracing::info!(frames = st.frames_in, telemetry_dropped = st.telemetry_dropped, link_drops = ?io.drops(), "link closed");
+    }
+    tracing::info!(sonar = ?sonar, dvl = ?dvl, "ports closed");
+    report.ok_or_else(|| {
+        DaemonError::Link("the daemon stopped before the mission report was written".into())
+    })
+}

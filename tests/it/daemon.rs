@@ -1,0 +1,239 @@
+//! The onboard daemon end to end, hardware in the loop: `bathyplan sim` plays the vehicle on
+//! pseudo-terminals and `bathyplan run --exit-when-done` flies an adaptive survey against it.
+
+use std::io::{BufRead, BufReader, Read};
+use std::path::{Path, PathBuf};
+use std::process::{Child, Command, Stdio};
+use std::time::Instant;
+
+use bathyplan::grid::{AscGrid, GridMap};
+
+use crate::common::{bathyplan, LIVENESS};
+
+/// A simulator with its ports file written; SIGTERM (then kill) when dropped.
+struct Sim {
+    child: Child,
+    ports: PathBuf,
+    truth: PathBuf,
+}
+
+impl Sim {
+    fn start(dir: &Path, scenario: &str, extra: &[&str]) -> Sim {
+        let ports = dir.join("ports.toml");
+        let truth = dir.join("truth");
+        let scenario = Path::new(env!("CARGO_MANIFEST_DIR"))
+            .join("config/scenarios")
+            .join(scenario);
+        let mut child = bathyplan()
+            .args(["sim", "--scenario"])
+            .arg(&scenario)
+            .args(["--speedup", "40", "--ports"])
+            .arg(&ports)
+            .arg("--truth")
+            .arg(&truth)
+            .args(extra)
+            .stdout(Stdio::piped())
+            .stderr(Stdio::null())
+            .spawn()
+            .expect("spawn bathyplan sim");
+        // The ports file exists once the simulator printed its three ports.
+        let mut lines = BufReader::new(child.stdout.take().unwrap()).lines();
+        for _ in 0..3 {
+            lines.next().expect("simulator printed its ports").unwrap();
+        }
+        std::thread::spawn(move || for _ in lines {});
+        assert!(ports.exists());
+        Sim {
+            child,
+            ports,
+            truth,
+        }
+    }
+}
+
+impl Drop for Sim {
+    fn drop(&mut self) {
+        // SAFETY: plain kill(2) on our own child.
+        unsafe {
+            libc::kill(self.child.id() as i32, libc::SIGTERM);
+        }
+        let _ = self.child.wait();
+    }
+}
+
+/// Run `cmd` to its end within [`LIVENESS`] (killed after): exit success, stdout, stderr.
+fn run_bounded(cmd: &mut Command) -> (bool, String, String) {
+    let mut child = cmd
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .expect("spawn");
+    let mut out = child.stdout.take().unwrap();
+    let mut err = child.stderr.take().unwrap();
+    let o = std::thread::spawn(move || {
+        let mut s = String::new();
+        let _ = out.read_to_string(&mut s);
+        s
+    });
+    let e = std::thread::spawn(move || {
+        let mut s = String::new();
+        let _ = err.read_to_string(&mut s);
+        s
+    });
+    let t0 = Instant::now();
+    let status = loop {
+        if let Some(s) = child.try_wait().unwrap() {
+            break Some(s);
+        }
+        if t0.elapsed() > LIVENESS {
+            let _ = child.kill();
+            let _ = child.wait();
+            break None;
+        }
+        std::thread::sleep(std::time::Duration::from_millis(50));
+    };
+    let (o, e) = (o.join().unwrap(), e.join().unwrap());
+    (status.is_some_and(|s| s.success()), o, e)
+}
+
+fn config(dir: &Path, policy: &str, budget: usize, initial: usize, extra: &str) -> PathBuf {
+    let p = dir.join("bathyplan.toml");
+    std::fs::write(
+        &p,
+        format!(
+            "[mission]\nbounds = [0.0, 0.0, 100.0, 50.0]\nbudget = {budget}\ninitial_dives = {initial}\n\
+             [policy]\nkind = \"{policy}\"\ncycles = 1\n\
+             [plan]\ndive_length = 80.0\n\
+             [link]\nheartbeat_wait_s = 30.0\n{extra}"
+        ),
+    )
+    .unwrap();
+    p
+}
+
+/// RMSE of the map against the simulator's bed, and of the flat guess (the mean depth).
+fn rmse_against_truth(map: &GridMap, bed: &AscGrid) -> (f64, f64) {
+    let mut pairs = vec![];
+    for k in 0..map.grid.len() {
+        let (x, y) = map.grid.centre_of(k);
+        if let Some((i, j)) = bed.grid.cell_of(x, y) {
+            if let Some(z) = bed.values[bed.grid.index(i, j)] {
+                pairs.push((map.depth[k], z));
+            }
+        }
+    }
+    let n = pairs.len() as f64;
+    let mean = pairs.iter().map(|p| p.1).sum::<f64>() / n;
+    let rmse = (pairs.iter().map(|(m, z)| (m - z).powi(2)).sum::<f64>() / n).sqrt();
+    let flat = (pairs.iter().map(|(_, z)| (mean - z).powi(2)).sum::<f64>() / n).sqrt();
+    (rmse, flat)
+}
+
+struct Flown {
+    mission: serde_json::Value,
+    decisions: Vec<serde_json::Value>,
+    rmse: f64,
+    flat: f64,
+    stderr: String,
+}
+
+fn fly(scenario: &str, policy: &str, budget: usize, initial: usize, sim_extra: &[&str]) -> Flown {
+    let tmp = tempfile::tempdir().unwrap();
+    let dir = tmp.path();
+    let sim = Sim::start(dir, scenario, sim_extra);
+    let cfg = config(dir, policy, budget, initial, "");
+    let state = dir.join("state");
+    let (ok, out, err) = run_bounded(
+        bathyplan()
+            .arg("--config")
+            .arg(&cfg)
+            .args(["-v", "run", "--ports"])
+            .arg(&sim.ports)
+            .arg("--state")
+            .arg(&state)
+            .args(["--origin", "45.5,-73.6", "--exit-when-done"]),
+    );
+    assert!(ok, "run failed:\n{out}\n{err}");
+    let mission: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(state.join("mission.json")).unwrap())
+            .unwrap();
+    let decisions: Vec<serde_json::Value> = std::fs::read_to_string(state.join("decisions.jsonl"))
+        .unwrap_or_default()
+        .lines()
+        .map(|l| serde_json::from_str(l).unwrap())
+        .collect();
+    let map = GridMap::read_csv(&state.join("map.csv")).unwrap();
+    assert!(state.join("map_depth.asc").exists() && state.join("map_variance.asc").exists());
+    let status: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(state.join("status.json")).unwrap()).unwrap();
+    assert!(status["phase"].is_string(), "{status}");
+    let bed = AscGrid::read(&sim.truth.join("bed.asc")).unwrap();
+    let (rmse, flat) = rmse_against_truth(&map, &bed);
+    drop(sim);
+    Flown {
+        mission,
+        decisions,
+        rmse,
+        flat,
+        stderr: err,
+    }
+}
+
+fn dives(m: &serde_json::Value) -> Vec<(String, [f64; 4])> {
+    m["dives"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|d| {
+            let c = |k: &str, i: usize| d[k][i].as_f64().unwrap();
+            (
+                d["source"].as_str().unwrap().to_string(),
+                [c("start", 0), c("start", 1), c("end", 0), c("end", 1)],
+            )
+        })
+        .collect()
+}
+
+#[test]
+fn daemon_flies_each_policy_to_the_budget_against_the_simulator() {
+    for (policy, decisions) in [
+        ("replan", 2),
+        ("preplanned", 1),
+        ("selective", 2),
+        ("cycles", 2),
+    ] {
+        let f = fly("paper-site.toml", policy, 4, 2, &[]);
+        let m = &f.mission;
+        assert_eq!(m["status"], "completed", "{policy}: {m}\n{}", f.stderr);
+        let d = dives(m);
+        assert_eq!(d.len(), 4, "{policy}: budget flown");
+        assert!(d[..2].iter().all(|x| x.0 == "initial"));
+        assert!(d[2..].iter().all(|x| x.0 == "planned"), "{policy}: {d:?}");
+        // The planned dives are not the initial survey's lines.
+        for p in &d[2..] {
+            for i in &d[..2] {
+                assert!(p.1 != i.1, "{policy}: planned dive repeats an initial one");
+            }
+        }
+        assert_eq!(f.decisions.len(), decisions, "{policy}: {:?}", f.decisions);
+        for line in &f.decisions {
+            assert_eq!(line["policy"], policy);
+            assert!(line["decision"] == "keep" || line["decision"] == "replan");
+            assert!(!line["reason"].as_str().unwrap().is_empty());
+            assert!(line["total_variance"].as_f64().unwrap() > 0.0);
+        }
+        let tv = m["final_total_variance"].as_f64().unwrap();
+        println!(
+            "policy {policy}: final total variance {tv:.1}, map RMSE {:.2} m against the true bed (flat guess {:.2} m), {:.1} s wall, {:.1} s CPU",
+            f.rmse,
+            f.flat,
+            m["wall_s"].as_f64().unwrap(),
+            m["cpu_s"].as_f64().unwrap()
+        );
+        assert!(
+            f.rmse.is_finite() && f.rmse < 3.0,
+            "{policy}: RMSE {}",
+            f.rmse
+        );
+    }
+}
