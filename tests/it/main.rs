@@ -6,5 +6,6 @@ mod hil;
 mod link;
 mod map;
 mod plan;
+mod proto;
 mod recon;
 mod sim;
