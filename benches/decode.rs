@@ -7,11 +7,12 @@ use bathyplan::nav::pd0::Pd0Decoder;
 use bathyplan::sonar::xtf::XtfDecoder;
 use bathyplan::stream::Decoder;
 
-fn data(name: &str) -> Vec<u8> {
-    let p = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
-        .join("tests/data")
-        .join(name);
-    std::fs::read(p).expect("test data")
+#[path = "../tests/it/common/recordings.rs"]
+mod recordings;
+
+/// A real recording's bytes; `None` (the bench skips) without a data directory.
+fn data(name: &str) -> Option<Vec<u8>> {
+    recordings::find(name).map(|p| std::fs::read(p).expect("test data"))
 }
 
 fn run<D: Decoder>(mut dec: D, bytes: &[u8]) -> usize {
@@ -30,8 +31,9 @@ fn run<D: Decoder>(mut dec: D, bytes: &[u8]) -> usize {
 }
 
 fn bench(c: &mut Criterion) {
-    let xtf = data("scotsman-iver2.xtf");
-    let pd0 = data("RDI_withBT.000");
+    let (Some(xtf), Some(pd0)) = (data("scotsman-iver2.xtf"), data("RDI_withBT.000")) else {
+        return;
+    };
     assert_eq!(run(XtfDecoder::xtf(), &xtf), 461);
     assert_eq!(run(Pd0Decoder::pd0(), &pd0), 1721);
 

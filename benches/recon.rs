@@ -10,8 +10,11 @@ use bathyplan::sonar::{Ping, ReconConfig};
 use bathyplan::stream::Decoder;
 use criterion::{criterion_group, criterion_main, Criterion, Throughput};
 
-fn load() -> (Reconstructor, Vec<(Ping, Pose)>) {
-    let path = concat!(env!("CARGO_MANIFEST_DIR"), "/tests/data/scotsman-iver2.xtf");
+#[path = "../tests/it/common/recordings.rs"]
+mod recordings;
+
+fn load() -> Option<(Reconstructor, Vec<(Ping, Pose)>)> {
+    let path = recordings::find("scotsman-iver2.xtf")?;
     let pings = XtfDecoder::xtf().decode_all(&std::fs::read(path).expect("test data"));
     let frame = LocalFrame::new(LatLon::new(48.44545, -68.827935));
     let r = Reconstructor::new(ReconConfig::default(), frame);
@@ -19,11 +22,11 @@ fn load() -> (Reconstructor, Vec<(Ping, Pose)>) {
         .into_iter()
         .filter_map(|p| r.pose_from_ping(&p).map(|pose| (p, pose)))
         .collect();
-    (r, with_pose)
+    Some((r, with_pose))
 }
 
 fn bench(c: &mut Criterion) {
-    let (mut r, pings) = load();
+    let Some((mut r, pings)) = load() else { return };
     let mut out = Vec::new();
     // Warm up (the first pings are held back while the beam pattern is learned).
     for (p, pose) in &pings {

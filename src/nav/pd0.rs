@@ -312,6 +312,11 @@ impl Format for Pd0 {
     }
 }
 
+/// Where the test recordings are (the rule shared with the integration tests).
+#[cfg(test)]
+#[path = "../../tests/it/common/recordings.rs"]
+mod recordings;
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -321,7 +326,9 @@ mod tests {
     /// block made a 1-byte block whose id read past its end.
     #[test]
     fn regression_one_byte_block_is_a_bad_field_not_a_panic() {
-        let path = concat!(env!("CARGO_MANIFEST_DIR"), "/tests/data/RDI_withBT.000");
+        let Some(path) = recordings::find("RDI_withBT.000") else {
+            return;
+        };
         let mut e = std::fs::read(path).unwrap()[581..2 * 581].to_vec();
         e[14] = 165;
         let sum = e[..579].iter().fold(0u16, |a, &b| a.wrapping_add(b as u16));
@@ -335,7 +342,9 @@ mod tests {
     /// behind it until 60 kB more have arrived.
     #[test]
     fn false_sync_in_line_noise_does_not_delay_the_next_ensemble() {
-        let path = concat!(env!("CARGO_MANIFEST_DIR"), "/tests/data/RDI_withBT.000");
+        let Some(path) = recordings::find("RDI_withBT.000") else {
+            return;
+        };
         let ens = std::fs::read(path).unwrap()[..581].to_vec();
         let mut d = Pd0Decoder::pd0();
         d.push(&[0x7F, 0x7F, 0x60, 0xEA, 0x00, 0x07, 0x33, 0x01, 0x12, 0x00]);

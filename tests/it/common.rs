@@ -14,12 +14,25 @@ pub fn run(args: &[&str]) -> Output {
     bathyplan().args(args).output().expect("spawn bathyplan")
 }
 
-/// A file under `tests/data/`.
-pub fn data(name: &str) -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR"))
-        .join("tests/data")
-        .join(name)
+mod recordings;
+
+/// A real recording (see `tests/data/README.md`) from `$BATHYPLAN_TEST_DATA` or
+/// `../shared/data/`; `None`, after one line on stderr, when neither directory exists — the
+/// caller then skips. Panics when a data directory exists without the file.
+pub fn data(name: &str) -> Option<PathBuf> {
+    recordings::find(name)
 }
+
+/// [`data`] or, when there is no data directory, return from the calling test (a skip).
+macro_rules! need_data {
+    ($name:expr) => {
+        match $crate::common::data($name) {
+            Some(path) => path,
+            None => return,
+        }
+    };
+}
+pub(crate) use need_data;
 
 /// The Python interpreter with the reference packages (scikit-learn, pymavlink, pyxtf),
 /// set up by `scripts/test.sh`. Tests that compare against them fail, loudly, without it.

@@ -7,8 +7,6 @@ use bathyplan::stream::{Decoder, DropReason};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
-use crate::common;
-
 mod cli;
 mod fuzz;
 mod pd0;
@@ -16,9 +14,14 @@ mod sportscan;
 mod waterlinked;
 mod xtf;
 
-pub fn read(name: &str) -> Vec<u8> {
-    std::fs::read(common::data(name)).expect("test data file")
+/// The bytes of a real recording; without a data directory, return from the calling test (a
+/// skip, see [`crate::common::data`]).
+macro_rules! read {
+    ($name:expr) => {
+        std::fs::read($crate::common::need_data!($name)).expect("test data file")
+    };
 }
+pub(crate) use read;
 
 /// Decode `bytes` pushed in chunks of `chunk` bytes, draining after every push.
 pub fn decode_chunked<D: Decoder>(mut dec: D, bytes: &[u8], chunk: usize) -> (Vec<D::Record>, D) {

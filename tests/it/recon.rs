@@ -16,7 +16,7 @@ use rand_distr::{Distribution, Normal};
 use std::path::Path;
 use std::process::Output;
 
-use crate::common::{data, run};
+use crate::common::{data, need_data, run};
 
 /// `bathyplan recon --sonar SONAR --out OUT` plus `extra` arguments.
 fn recon(sonar: &Path, out: &Path, extra: &[&str]) -> Output {
@@ -210,18 +210,18 @@ fn synthetic_beds_are_reconstructed_within_bounds() {
     eprintln!("{report}");
 }
 
-fn iver2_pings() -> Vec<Ping> {
-    let bytes = std::fs::read(data("scotsman-iver2.xtf")).unwrap();
+fn iver2_pings() -> Option<Vec<Ping>> {
+    let bytes = std::fs::read(data("scotsman-iver2.xtf")?).unwrap();
     let pings = XtfDecoder::xtf().decode_all(&bytes);
     // The decoder gives nearest-first samples on both sides (the file stores port
     // far-first); the CLI's safety net must agree that nothing is left to reverse.
     assert!(!port_stored_far_first(&pings));
-    pings
+    Some(pings)
 }
 
 #[test]
 fn iver2_nadir_matches_depth_plus_altitude_and_depths_are_plausible() {
-    let pings = iver2_pings();
+    let Some(pings) = iver2_pings() else { return };
     let frame = LocalFrame::new(LatLon::new(48.44545, -68.827935));
     let mut r = Reconstructor::new(ReconConfig::default(), frame);
     let mut pts = Vec::new();
@@ -289,7 +289,7 @@ fn iver2_nadir_matches_depth_plus_altitude_and_depths_are_plausible() {
 fn recon_command_writes_points_and_a_summary() {
     let dir = tempfile::tempdir().unwrap();
     let out = dir.path().join("pts.csv");
-    let o = recon(&data("scotsman-iver2.xtf"), &out, &[]);
+    let o = recon(&need_data!("scotsman-iver2.xtf"), &out, &[]);
     let stdout = String::from_utf8_lossy(&o.stdout);
     assert!(
         o.status.success(),
@@ -317,7 +317,7 @@ fn recon_command_writes_points_and_a_summary() {
 #[test]
 fn recon_keeps_what_a_truncated_file_held_and_says_so() {
     let dir = tempfile::tempdir().unwrap();
-    let bytes = std::fs::read(data("scotsman-iver2.xtf")).unwrap();
+    let bytes = std::fs::read(need_data!("scotsman-iver2.xtf")).unwrap();
     let cut = dir.path().join("cut.xtf");
     std::fs::write(&cut, &bytes[..bytes.len() * 6 / 10 + 777]).unwrap();
     let out = dir.path().join("pts.csv");
@@ -349,7 +349,11 @@ fn recon_rejects_garbage_and_bad_arguments_clearly() {
     std::fs::write(&noext, b"x").unwrap();
     let o = recon(&noext, &out, &[]);
     assert!(String::from_utf8_lossy(&o.stderr).contains("--sonar-format"));
-    let o = recon(&data("scotsman-iver2.xtf"), &out, &["--origin", "95,0"]);
+    let o = recon(
+        &need_data!("scotsman-iver2.xtf"),
+        &out,
+        &["--origin", "95,0"],
+    );
     assert_eq!(o.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&o.stderr).contains("latitude"));
 }
@@ -360,11 +364,11 @@ fn recon_refuses_a_dvl_log_from_another_time() {
     let dir = tempfile::tempdir().unwrap();
     let out = dir.path().join("pts.csv");
     let o = recon(
-        &data("scotsman-iver2.xtf"),
+        &need_data!("scotsman-iver2.xtf"),
         &out,
         &[
             "--dvl",
-            data("RDI_withBT.000").to_str().unwrap(),
+            need_data!("RDI_withBT.000").to_str().unwrap(),
             "--dvl-format",
             "pd0",
         ],
@@ -381,7 +385,7 @@ fn recon_dead_reckons_from_a_water_linked_log() {
     // (body frame, no compass: heading comes from the sonar records), the altitude the
     // vehicle's altimeter logged (nearest ping).
     use bathyplan::nav::wrz::crc8;
-    let pings = iver2_pings();
+    let Some(pings) = iver2_pings() else { return };
     let (t0, t1) = (pings[1].t_us, pings[pings.len() - 1].t_us);
     let mut log = String::new();
     let mut t = t0;
@@ -404,7 +408,7 @@ fn recon_dead_reckons_from_a_water_linked_log() {
     std::fs::write(&dvl, log).unwrap();
     let out = dir.path().join("pts.csv");
     let o = recon(
-        &data("scotsman-iver2.xtf"),
+        &need_data!("scotsman-iver2.xtf"),
         &out,
         &["--dvl", dvl.to_str().unwrap(), "--dvl-format", "wrz"],
     );

@@ -33,7 +33,7 @@ fn csv_rows(path: &std::path::Path) -> (Vec<String>, Vec<Vec<String>>) {
 fn cli_decode_xtf_writes_one_row_per_ping() {
     let dir = tempfile::tempdir().unwrap();
     let out = dir.path().join("pings.csv");
-    let input = common::data("scotsman-iver2.xtf");
+    let input = common::need_data!("scotsman-iver2.xtf");
     let o = decode(&input, "xtf", &out);
     let stdout = String::from_utf8_lossy(&o.stdout);
     assert!(
@@ -62,7 +62,7 @@ fn cli_decode_xtf_writes_one_row_per_ping() {
 fn cli_decode_truncated_pd0_keeps_records_and_says_so() {
     let dir = tempfile::tempdir().unwrap();
     let out = dir.path().join("dvl.csv");
-    let input = common::data("RDI_withBT.000");
+    let input = common::need_data!("RDI_withBT.000");
     let o = decode(&input, "pd0", &out);
     let stdout = String::from_utf8_lossy(&o.stdout);
     assert!(
@@ -93,7 +93,7 @@ fn cli_decode_truncated_pd0_keeps_records_and_says_so() {
 fn cli_decode_wrong_format_or_missing_file_is_a_clear_error() {
     let dir = tempfile::tempdir().unwrap();
     let out = dir.path().join("x.csv");
-    let input = common::data("RDI_withBT.000");
+    let input = common::need_data!("RDI_withBT.000");
     let o = decode(&input, "xtf", &out);
     assert_eq!(o.status.code(), Some(2));
     let err = String::from_utf8_lossy(&o.stderr);

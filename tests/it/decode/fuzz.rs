@@ -56,12 +56,15 @@ fn all_decoders(bytes: &[u8], chunk: usize) {
     exercise(WrzDecoder::wrz(), bytes, chunk);
 }
 
-/// Valid streams of every format to mutate.
-fn seeds() -> &'static [Vec<u8>; 4] {
-    static SEEDS: OnceLock<[Vec<u8>; 4]> = OnceLock::new();
-    SEEDS.get_or_init(|| {
-        let xtf = std::fs::read(crate::common::data("scotsman-iver2.xtf")).unwrap();
-        let pd0 = std::fs::read(crate::common::data("RDI_withBT.000")).unwrap();
+/// Valid streams of every format to mutate; `None` without a data directory for the real
+/// recordings (see `common::data`).
+fn seeds() -> Option<&'static [Vec<u8>; 4]> {
+    static SEEDS: OnceLock<Option<[Vec<u8>; 4]>> = OnceLock::new();
+    thread_local!(static SAID: std::cell::Cell<bool> = const { std::cell::Cell::new(false) });
+    let seeds = SEEDS.get_or_init(|| {
+        SAID.set(true);
+        let xtf = std::fs::read(crate::common::data("scotsman-iver2.xtf")?).unwrap();
+        let pd0 = std::fs::read(crate::common::data("RDI_withBT.000")?).unwrap();
         let pings = super::sportscan_pings(3, 1);
         let mut s81: Vec<u8> = pings
             .iter()
@@ -70,13 +73,28 @@ fn seeds() -> &'static [Vec<u8>; 4] {
         for p in &pings {
             s81.extend(encode_reply(&p.port, &p.starboard, 60));
         }
-        [
+        Some([
             xtf[..1024 + 3 * 4480].to_vec(),
             pd0[..5 * 581].to_vec(),
             s81,
             super::wl_sentences(12, 5).concat(),
-        ]
-    })
+        ])
+    });
+    // Without them, one skip line per test (a test's cases run on its thread), not per case.
+    if seeds.is_none() && !SAID.replace(true) {
+        let _ = crate::common::data("scotsman-iver2.xtf");
+    }
+    seeds.as_ref()
+}
+
+/// [`seeds`], or end the proptest case (a skip) without the real recordings.
+macro_rules! seeds_or_skip {
+    () => {
+        match seeds() {
+            Some(s) => s,
+            None => return Ok(()),
+        }
+    };
 }
 
 #[derive(Debug, Clone)]
@@ -158,7 +176,7 @@ proptest! {
         cut in prop::option::of(any::<usize>()),
         chunk in 1..700usize,
     ) {
-        let s = mutate(seeds()[which].clone(), &muts, cut);
+        let s = mutate(seeds_or_skip!()[which].clone(), &muts, cut);
         match which {
             0 => { exercise(XtfDecoder::xtf(), &s, chunk); }
             1 => { exercise(Pd0Decoder::pd0(), &s, chunk); }
@@ -171,7 +189,7 @@ proptest! {
     /// checksum, none of the others).
     #[test]
     fn one_corrupt_record_costs_at_most_itself(k in 0..5usize, at in 0..579usize, b in 1..=255u8) {
-        let mut s = seeds()[1].clone();
+        let mut s = seeds_or_skip!()[1].clone();
         s[k * 581 + at] ^= b;
         let n = exercise(Pd0Decoder::pd0(), &s, 97);
         prop_assert_eq!(n, 4);
@@ -187,7 +205,7 @@ proptest! {
     fn resealed_pd0_ensembles_never_panic(
         flips in prop::collection::vec((0..579usize, any::<u8>()), 1..12),
     ) {
-        let mut e = seeds()[1][581..2 * 581].to_vec();
+        let mut e = seeds_or_skip!()[1][581..2 * 581].to_vec();
         for (at, v) in flips {
             // Keep the sync and length so the checksum decides validity.
             if at >= 4 {
@@ -207,7 +225,7 @@ proptest! {
         flips in prop::collection::vec((0..600usize, any::<u8>(), any::<bool>()), 1..10),
         chunk in 1..5000usize,
     ) {
-        let mut s = seeds()[0].clone();
+        let mut s = seeds_or_skip!()[0].clone();
         for (at, v, in_file_header) in flips {
             // File header: the counts and the ChanInfo table; ping: its header and the first
             // channel header.

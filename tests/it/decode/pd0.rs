@@ -51,7 +51,7 @@ fn pd0_real_file_matches_independent_reader_and_reports_truncated_tail() {
     use bathyplan::nav::pd0::{CoordFrame, Pd0Decoder};
     use bathyplan::nav::Velocity;
 
-    let path = common::data("RDI_withBT.000");
+    let path = common::need_data!("RDI_withBT.000");
     let out = common::run_python(PD0_REFERENCE, &[path.to_str().unwrap()]);
     let mut refs: Vec<serde_json::Value> = out
         .lines()
@@ -62,7 +62,7 @@ fn pd0_real_file_matches_independent_reader_and_reports_truncated_tail() {
         .expect("reference sees a tail");
 
     let mut dec = Pd0Decoder::pd0();
-    let ens = dec.decode_all(&read("RDI_withBT.000"));
+    let ens = dec.decode_all(&read!("RDI_withBT.000"));
     assert_eq!(ens.len(), 1721);
     assert_eq!(refs.len(), ens.len());
     let drops = dec.drops();
@@ -155,7 +155,7 @@ fn pd0_real_file_matches_independent_reader_and_reports_truncated_tail() {
 #[test]
 fn pd0_any_chunk_size_gives_identical_ensembles() {
     use bathyplan::nav::pd0::Pd0Decoder;
-    let bytes = read("RDI_withBT.000");
+    let bytes = read!("RDI_withBT.000");
     let whole = Pd0Decoder::pd0().decode_all(&bytes);
     // Every chunk size 1..=64 over the whole file (truncated tail included), then big ones.
     for chunk in 1..=64 {
@@ -178,7 +178,7 @@ fn pd0_any_chunk_size_gives_identical_ensembles() {
 #[test]
 fn pd0_resynchronises_after_garbage_and_counts_bad_checksums() {
     use bathyplan::nav::pd0::Pd0Decoder;
-    let bytes = read("RDI_withBT.000");
+    let bytes = read!("RDI_withBT.000");
     let records: Vec<Vec<u8>> = bytes[..60 * 581].chunks(581).map(|c| c.to_vec()).collect();
     let expect = Pd0Decoder::pd0().decode_all(&records.concat());
     assert_eq!(expect.len(), 60);

@@ -49,7 +49,7 @@ fn check_field(name: &str, i: usize, ours: Option<f64>, theirs: f64, absent_if_z
 
 #[test]
 fn xtf_real_file_matches_pyxtf_field_by_field() {
-    let path = common::data("scotsman-iver2.xtf");
+    let path = common::need_data!("scotsman-iver2.xtf");
     let dir = tempfile::tempdir().unwrap();
     let raw = dir.path().join("samples.f32");
     let out = common::run_python(PYXTF_DUMP, &[path.to_str().unwrap(), raw.to_str().unwrap()]);
@@ -64,7 +64,7 @@ fn xtf_real_file_matches_pyxtf_field_by_field() {
         .collect();
 
     let mut dec = XtfDecoder::xtf();
-    let pings = dec.decode_all(&read("scotsman-iver2.xtf"));
+    let pings = dec.decode_all(&read!("scotsman-iver2.xtf"));
     assert!(dec.drops().is_empty(), "drops: {}", dec.drops());
     assert_eq!(pings.len(), 461);
     assert_eq!(refs.len(), 461);
@@ -124,7 +124,7 @@ fn xtf_real_file_matches_pyxtf_field_by_field() {
 /// at the start of each side and the bed bright beyond it, on every ping.
 #[test]
 fn xtf_both_sides_start_at_nadir() {
-    let pings = XtfDecoder::xtf().decode_all(&read("scotsman-iver2.xtf"));
+    let pings = XtfDecoder::xtf().decode_all(&read!("scotsman-iver2.xtf"));
     let median = |v: &[f32]| {
         let mut v = v.to_vec();
         v.sort_by(f32::total_cmp);
@@ -144,7 +144,7 @@ fn xtf_both_sides_start_at_nadir() {
     }
     assert_eq!(checked, 460);
     // Reading the port channel as stored would put the water column at the far end.
-    let raw = XtfDecoder::xtf_port_near_first().decode_all(&read("scotsman-iver2.xtf"));
+    let raw = XtfDecoder::xtf_port_near_first().decode_all(&read!("scotsman-iver2.xtf"));
     let p = &raw[100];
     assert!(median(&p.port[..200]) > 3.0 * median(&p.port[1024 - 200..]));
 }
@@ -158,7 +158,7 @@ fn same_pings(a: &[Ping], b: &[Ping]) {
 
 #[test]
 fn xtf_any_chunk_size_gives_identical_pings() {
-    let bytes = read("scotsman-iver2.xtf");
+    let bytes = read!("scotsman-iver2.xtf");
     let whole = XtfDecoder::xtf().decode_all(&bytes);
     // Every chunk size 1..=64 over the whole file (its last ping cut short), then big ones.
     let cut = &bytes[..bytes.len() - 1000];
@@ -183,7 +183,7 @@ fn xtf_any_chunk_size_gives_identical_pings() {
 
 #[test]
 fn xtf_resynchronises_after_garbage() {
-    let bytes = read("scotsman-iver2.xtf");
+    let bytes = read!("scotsman-iver2.xtf");
     let n = 40;
     let mut records = vec![bytes[..1024].to_vec()];
     records.extend((0..n).map(|i| bytes[1024 + 4480 * i..1024 + 4480 * (i + 1)].to_vec()));
