@@ -7,5 +7,6 @@ mod hil;
 mod link;
 mod map;
 mod plan;
+mod proto;
 mod recon;
 mod sim;
