@@ -39,6 +39,9 @@ pub struct MissionReport {
     pub uploads: u32,
     pub wall_s: f64,
     pub cpu_s: f64,
+    /// Per decision point: from the surfacing to the next mission accepted (and started) by
+    /// the autopilot — refresh, re-learn, plan, approval and upload — in seconds.
+    pub surfacing_to_accepted_s: Vec<f64>,
 }
 
 #[derive(Debug, Clone, Serialize)]
@@ -239,6 +242,11 @@ pub async fn run(
     };
     let (up_tx, mut up_rx) = mpsc::unbounded_channel::<(u32, Result<(), String>)>();
     let (chk_tx, mut chk_rx) = mpsc::unbounded_channel::<(u32, bool)>();
+    // Operator approval answers: (the decision waiting for it, approved?).
+    let (appr_tx, mut appr_rx) = mpsc::unbounded_channel::<(Event, u32, bool)>();
+    let mut awaiting_approval = false;
+    let mut decided_at: Option<Instant> = None;
+    let mut latencies: Vec<f64> = Vec::new();
     let mut mission_upload: Option<(u32, Mission)> = None;
     let mut wake: Option<tokio::time::Instant> = None;
     let mut last_snapshot: Option<SnapshotReport> = None;
@@ -331,7 +339,25 @@ pub async fn run(
                     let _ = cmd.try_send(SessionCommand::Send(status_text(&format!(
                         "bp: dive {} {word}: {}", record.dive, record.reason
                     ))));
-                    evs.push(Event::Decided { gen, choice, plan_id, dives });
+                    let ev = Event::Decided { gen, choice, plan_id, dives: dives.clone() };
+                    match plan_id.filter(|_| cfg.link.require_approval && choice == Choice::Replan) {
+                        Some(id) => {
+                            // The operator approves the new plan before it is flown.
+                            let plan = PlanFile::new(dives);
+                            let items = build(&plan, &p.frame, &opts).map_or(0, |m| m.items.len());
+                            let proposal = crate::link::approval::proposal(id, &plan, items as u16, (0, 0));
+                            let (tx, rx) = oneshot::channel();
+                            let _ = cmd.send(SessionCommand::Approve { plan_id: id, proposal, reply: tx }).await;
+                            tracing::info!(plan_id = id, "plan proposed; waiting for the operator");
+                            awaiting_approval = true;
+                            let appr_tx = appr_tx.clone();
+                            tokio::spawn(async move {
+                                let ok = matches!(rx.await, Ok(crate::link::approval::Decision::Approved));
+                                let _ = appr_tx.send((ev, id, ok));
+                            });
+                        }
+                        None => evs.push(ev),
+                    }
                 }
                 Some(Reply::PlanFailed { gen, error }) => {
                     tracing::error!(%error, "planning failed");
@@ -350,6 +376,7 @@ pub async fn run(
                         uploads: machine.batch().0,
                         wall_s: t_start.elapsed().as_secs_f64(),
                         cpu_s: cpu_s() - cpu0,
+                        surfacing_to_accepted_s: latencies.clone(),
                     };
                     if let Err(e) = state.write_json("mission.json", &r) {
                         tracing::error!(error = %e, "mission.json not written");
@@ -362,7 +389,24 @@ pub async fn run(
                     }
                 }
             },
+            Some((ev, id, approved)) = appr_rx.recv() => {
+                awaiting_approval = false;
+                let Event::Decided { gen, .. } = ev else { unreachable!("only decisions wait for approval") };
+                if approved {
+                    tracing::info!(plan_id = id, "operator approved the plan");
+                    evs.push(ev);
+                } else {
+                    tracing::warn!(plan_id = id, "operator rejected the plan");
+                    let _ = cmd.try_send(SessionCommand::Send(status_text(&format!("bp: plan {id} rejected"))));
+                    evs.push(Event::PlanFailed { gen, error: format!("the operator rejected plan {id}") });
+                }
+            }
             Some((upload, result)) = up_rx.recv() => {
+                if result.is_ok() {
+                    if let Some(t) = decided_at.take() {
+                        latencies.push(t.elapsed().as_secs_f64());
+                    }
+                }
                 match &result {
                     Ok(()) => tracing::info!(upload, "mission accepted and started"),
                     Err(e) => tracing::warn!(upload, error = %e, "upload failed"),
@@ -416,6 +460,7 @@ pub async fn run(
                     Phase::WaitingAutopilot => BathyplanState::BATHYPLAN_STATE_IDLE,
                     Phase::Uploading | Phase::RetryWait => BathyplanState::BATHYPLAN_STATE_UPLOADING,
                     Phase::Diving => BathyplanState::BATHYPLAN_STATE_DIVING,
+                    Phase::Deciding if awaiting_approval => BathyplanState::BATHYPLAN_STATE_AWAITING_APPROVAL,
                     Phase::Deciding => BathyplanState::BATHYPLAN_STATE_PLANNING,
                     Phase::Done => BathyplanState::BATHYPLAN_STATE_DONE,
                 };

@@ -135,3 +135,94 @@ fn finish(mut st: PortStats, d: &DropCounts) -> PortStats {
     note_drops(&mut st, d);
     st
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::formats::SonarFormat;
+    use crate::sim::pty::Pty;
+    use crate::sonar::{Ping, PingNav};
+
+    fn record(t_us: u64) -> Vec<u8> {
+        let ping = Ping {
+            t_us,
+            port: vec![20.0; 200],
+            starboard: vec![30.0; 200],
+            range_start: 0.0,
+            range_end: 30.0,
+            frequency_hz: None,
+            sound_speed: None,
+            nav: PingNav {
+                lat: Some(45.5),
+                lon: Some(-73.6),
+                heading: Some(90.0),
+                ..Default::default()
+            },
+        };
+        crate::sonar::s81::encode_record(&ping, true)
+            .expect("encodes")
+            .to_vec()
+    }
+
+    /// Write records to `pty` until the reader hands one on (or give up after a while).
+    fn until_a_ping(pty: &mut Pty, jobs: &crossbeam_channel::Receiver<Job>, t_us: u64) -> bool {
+        for _ in 0..100 {
+            pty.send(&record(t_us));
+            pty.flush().unwrap();
+            if let Ok(Job::Ping(p)) = jobs.recv_timeout(Duration::from_millis(200)) {
+                return p.t_us > 0;
+            }
+        }
+        false
+    }
+
+    /// The adapter disappears mid-dive (the pty's master closes: reads fail with EIO) and a
+    /// new one appears under the same name: the reader reopens it and carries on.
+    #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+    async fn a_port_that_disappears_is_reopened_and_reading_goes_on() {
+        let dir = tempfile::tempdir().unwrap();
+        let name = dir.path().join("bathyplan-sonar");
+        let mut a = Pty::open().unwrap();
+        std::os::unix::fs::symlink(a.path(), &name).unwrap();
+        let path = name.to_str().unwrap().to_string();
+        let first = serial::open(&path, 115_200).unwrap();
+        let (jobs_tx, jobs) = crossbeam_channel::unbounded();
+        let (st_tx, st) = watch::channel(PortStats::default());
+        let (trigger, shut) = super::super::shutdown::channel();
+        let task = tokio::spawn(read_port(
+            Port {
+                path: path.clone(),
+                baud: 115_200,
+                decoder: SonarFormat::S81.decoder(),
+            },
+            first,
+            jobs_tx,
+            |p, _| Job::Ping(p),
+            st_tx,
+            shut,
+        ));
+        let jobs2 = jobs.clone();
+        let t0 = 1_780_000_000_000_000;
+        let (a, ok) = tokio::task::spawn_blocking(move || {
+            let ok = until_a_ping(&mut a, &jobs2, t0);
+            (a, ok)
+        })
+        .await
+        .unwrap();
+        assert!(ok, "first ping read");
+        drop(a);
+        let mut b = Pty::open().unwrap();
+        std::fs::remove_file(&name).unwrap();
+        std::os::unix::fs::symlink(b.path(), &name).unwrap();
+        let ok = tokio::task::spawn_blocking(move || until_a_ping(&mut b, &jobs, t0 + 1))
+            .await
+            .unwrap();
+        assert!(ok, "a ping read after the port came back");
+        let s = st.borrow().clone();
+        assert!(s.reopens >= 1 && s.connected, "{s:?}");
+        assert!(s.records >= 2);
+        trigger.trigger();
+        let end = task.await.unwrap();
+        assert_eq!(end.path, path);
+    }
+}

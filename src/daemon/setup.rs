@@ -74,7 +74,7 @@ fn read_ports_file(path: &Path) -> Result<PortsFile, InputError> {
                 .count()
                 + 1
         });
-        InputError::parse(path, line, e.message().to_string())
+        InputError::parse(path, line, e.message().trim().replace('\n', "; "))
     })
 }
 

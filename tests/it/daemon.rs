@@ -237,3 +237,53 @@ fn daemon_flies_each_policy_to_the_budget_against_the_simulator() {
         );
     }
 }
+
+/// Bad configuration or an unreachable port at start: one line naming the key or path,
+/// exit 2, and nothing written to the state directory.
+#[test]
+fn run_refuses_bad_setups_with_one_line_and_writes_nothing() {
+    let tmp = tempfile::tempdir().unwrap();
+    let dir = tmp.path();
+    let ports = dir.join("ports.toml");
+    std::fs::write(
+        &ports,
+        "sonar = \"/nonexistent/sonar\"\ndvl = \"/nonexistent/dvl\"\nautopilot = \"/nonexistent/ap\"\n",
+    )
+    .unwrap();
+    let bad_ports = dir.join("bad-ports.toml");
+    std::fs::write(&bad_ports, "sonar = [1,\n").unwrap();
+    let cases: [(&str, &[&str], &str); 6] = [
+        ("[mission]\nbudget = 0\n", &[], "mission.budget"),
+        ("[policy]\nkindd = \"replan\"\n", &[], "kindd"),
+        ("[policy]\nkind = \"sometimes\"\n", &[], "sometimes"),
+        ("", &["--no-origin"], "mission.origin"),
+        ("", &["--ports-file"], "/nonexistent/sonar"),
+        ("", &["--bad-ports"], "bad-ports.toml"),
+    ];
+    for (k, (toml, flags, expect)) in cases.iter().enumerate() {
+        let cfg = dir.join(format!("c{k}.toml"));
+        std::fs::write(&cfg, toml).unwrap();
+        let state = dir.join(format!("state{k}"));
+        let mut cmd = bathyplan();
+        cmd.arg("--config")
+            .arg(&cfg)
+            .arg("run")
+            .arg("--state")
+            .arg(&state);
+        if !flags.contains(&"--no-origin") {
+            cmd.args(["--origin", "45.5,-73.6"]);
+        }
+        if flags.contains(&"--ports-file") {
+            cmd.arg("--ports").arg(&ports);
+        }
+        if flags.contains(&"--bad-ports") {
+            cmd.arg("--ports").arg(&bad_ports);
+        }
+        let out = cmd.output().unwrap();
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(2), "case {k}: {err}");
+        assert!(err.contains(expect), "case {k}: {err}");
+        assert_eq!(err.trim().lines().count(), 1, "case {k}: one line: {err}");
+        assert!(!state.exists(), "case {k}: the state directory was created");
+    }
+}
