@@ -39,10 +39,10 @@ fn opt<T: std::fmt::Display>(v: Option<T>) -> String {
 /// One line of state.
 pub fn state_line(t: f64, s: &VehicleState) -> String {
     format!(
-        "t={t:.1}s autopilot={} armed={} mode={} lat={} lon={} depth={} heading={} wp={}/{} reached={} gps={} sats={} dives_finished={}",
+        "t={t:.1}s autopilot={} armed={} mode={} lat={} lon={} depth={} heading={} wp={}/{} reached={} gps={} sats={} fixes={} dives_finished={}",
         if s.autopilot_alive { "alive" } else { "lost" },
         opt(s.armed.map(|a| if a { "yes" } else { "no" })),
-        opt(s.custom_mode),
+        opt(s.mode_text()),
         opt(s.lat.map(|v| format!("{v:.7}"))),
         opt(s.lon.map(|v| format!("{v:.7}"))),
         opt(s.depth.map(|v| format!("{v:.2}"))),
@@ -52,6 +52,7 @@ pub fn state_line(t: f64, s: &VehicleState) -> String {
         opt(s.last_reached),
         opt(s.gps_fix_type.map(|f| format!("{f:?}").trim_start_matches("GPS_FIX_TYPE_").to_string())),
         opt(s.satellites),
+        s.gps_fixes,
         s.dives_finished,
     )
 }
@@ -73,6 +74,7 @@ pub fn run(args: Args, cfg: &Config) -> anyhow::Result<()> {
                 vertical: crate::link::mission::Vertical::Depth(1.0),
                 home_item: !args.no_home_item && link.home_item,
                 acceptance_radius: link.acceptance_radius_m,
+                surface_depth: link.surface_depth_m,
             };
             let frame = crate::geo::LocalFrame::new(crate::geo::LatLon::new(0.0, 0.0));
             Some(
@@ -108,7 +110,9 @@ pub fn run(args: Args, cfg: &Config) -> anyhow::Result<()> {
             loop {
                 tokio::select! {
                     ev = events.recv() => match ev {
-                        Some(ev) => println!("event: {}", event_text(&ev)),
+                        // Single fixes are summarised (gained/lost events, count in the line).
+                        Some(SessionEvent::Vehicle(MonitorEvent::GpsFix(_))) => {}
+                        Some(ev) => println!("event: {}", event_text(&ev, &state.borrow())),
                         None => return,
                     },
                     _ = sleep_until(next_line) => {
@@ -142,7 +146,7 @@ pub fn run(args: Args, cfg: &Config) -> anyhow::Result<()> {
 }
 
 /// An event as the operator reads it.
-pub fn event_text(ev: &SessionEvent) -> String {
+pub fn event_text(ev: &SessionEvent, s: &VehicleState) -> String {
     match ev {
         SessionEvent::Peer(PeerEvent::Found { system_id, .. }) => {
             format!("autopilot found (system {system_id})")
@@ -150,9 +154,28 @@ pub fn event_text(ev: &SessionEvent) -> String {
         SessionEvent::Peer(PeerEvent::Lost { system_id }) => {
             format!("autopilot lost (system {system_id})")
         }
-        SessionEvent::Vehicle(MonitorEvent::Surfaced { dive, .. }) => {
-            format!("surfaced, dive {} finished", dive + 1)
+        SessionEvent::Vehicle(MonitorEvent::Surfaced { dive, fix }) => format!(
+            "surfaced, dive {} finished (depth {}, {})",
+            dive + 1,
+            opt(s.depth.map(|d| format!("{d:.2} m"))),
+            match fix {
+                Some(f) => format!("GPS fix {:.7},{:.7}", f.lat, f.lon),
+                None => "no GPS fix yet".into(),
+            }
+        ),
+        SessionEvent::Vehicle(MonitorEvent::ModeChanged(m)) => {
+            let name = s
+                .autopilot_type
+                .and_then(|(a, t)| crate::link::monitor::mode_name(a, t, *m));
+            match name {
+                Some(n) => format!("mode {n} ({m})"),
+                None => format!("mode {m}"),
+            }
         }
+        SessionEvent::Vehicle(MonitorEvent::GpsFixGained(f)) => {
+            format!("GPS fix gained {:.7},{:.7}", f.lat, f.lon)
+        }
+        SessionEvent::Vehicle(MonitorEvent::GpsFixLost) => "GPS fix lost".into(),
         SessionEvent::Vehicle(MonitorEvent::StatusText(sev, text)) => format!("{sev:?}: {text}"),
         SessionEvent::Vehicle(other) => format!("{other:?}"),
     }

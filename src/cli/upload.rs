@@ -94,6 +94,7 @@ pub fn run(args: Args, cfg: &Config) -> anyhow::Result<()> {
         vertical,
         home_item,
         acceptance_radius: link.acceptance_radius_m,
+        surface_depth: link.surface_depth_m,
     };
     let mission = build(&plan, &LocalFrame::new(origin), &opts)
         .with_context(|| format!("{}", args.plan.display()))?;
@@ -198,7 +199,9 @@ pub fn run(args: Args, cfg: &Config) -> anyhow::Result<()> {
                 UploadError::Rejected(_) => 4,
                 UploadError::RetriesExhausted { .. } => 5,
                 UploadError::VerifyMismatch(_) => 6,
-                UploadError::StartRejected(_) => 7,
+                UploadError::StartRejected { .. }
+                | UploadError::ArmRejected { .. }
+                | UploadError::NotReady { .. } => 7,
                 UploadError::Cancelled => 8,
             };
             Err(failed(code, e))

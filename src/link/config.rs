@@ -4,6 +4,20 @@ use std::time::Duration;
 
 use serde::{Deserialize, Serialize};
 
+/// What differs between autopilots (`link.autopilot`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum AutopilotProfile {
+    /// ArduSub (ArduPilot): home at item 0 (set `home_item`), depth as negative relative
+    /// altitude (`MAV_FRAME_GLOBAL_RELATIVE_ALT_INT`) or altitude in the terrain frame; an
+    /// altitude of exactly 0 means "keep the current one", so the surface point is a plain
+    /// waypoint at −`surface_depth_m`; custom modes named as ArduSub's (MANUAL 19, AUTO 3, …).
+    Ardusub,
+    /// Any MAVLink autopilot that takes z literally: the same frames and surface point (a
+    /// small depth surfaces there too), modes shown as numbers.
+    Generic,
+}
+
 /// Settings of the `[link]` section; every field has a default.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
@@ -32,8 +46,23 @@ pub struct LinkConfig {
     pub command_timeout_ms: u64,
     /// COMMAND_LONG resends (with `confirmation` counted up) before giving up.
     pub command_retries: u32,
+    /// Which autopilot is on the other end (what differs: see [`AutopilotProfile`]).
+    pub autopilot: AutopilotProfile,
     /// Put a home item at seq 0 (ArduPilot expects it; waypoints then start at seq 1).
     pub home_item: bool,
+    /// Depth of each dive's surface point, m (> 0: ArduSub reads exactly 0 as "stay").
+    pub surface_depth_m: f64,
+    /// "Surfaced": shallower than this, m, ...
+    pub surfaced_depth_m: f64,
+    /// ... for this long after the dive's last item was reached, s.
+    pub surfaced_hold_s: f64,
+    /// Before MISSION_START: wait for MAV_STATE_STANDBY and arm (MAV_CMD_COMPONENT_ARM_DISARM),
+    /// then start, retrying while the autopilot refuses (e.g. no position yet). Off: a person
+    /// arms the vehicle.
+    pub arm: bool,
+    /// How long a booting autopilot may refuse (NO_SPACE uploads, not yet STANDBY, a start
+    /// without a position) before the transfer fails, s.
+    pub boot_wait_s: f64,
     /// Waypoint acceptance radius sent as param2, m.
     pub acceptance_radius_m: f64,
     /// Transect depth below the surface for missions the daemon uploads, m (used when
@@ -75,7 +104,13 @@ impl Default for LinkConfig {
             mission_retries: 5,
             command_timeout_ms: 1500,
             command_retries: 5,
+            autopilot: AutopilotProfile::Ardusub,
             home_item: true,
+            surface_depth_m: 0.1,
+            surfaced_depth_m: 0.3,
+            surfaced_hold_s: 2.0,
+            arm: false,
+            boot_wait_s: 60.0,
             acceptance_radius_m: 2.0,
             depth_m: 2.0,
             altitude_m: 0.0,
@@ -121,6 +156,8 @@ impl LinkConfig {
         for (k, v) in [
             ("heartbeat_wait_s", self.heartbeat_wait_s),
             ("reopen_after_silence_s", self.reopen_after_silence_s),
+            ("surfaced_hold_s", self.surfaced_hold_s),
+            ("boot_wait_s", self.boot_wait_s),
         ] {
             if !(v.is_finite() && v > 0.0) {
                 return Err(format!("link.{k}: must be a positive number of seconds"));
@@ -128,6 +165,14 @@ impl LinkConfig {
         }
         if !(self.depth_m.is_finite() && self.depth_m > 0.0) {
             return Err("link.depth_m: must be > 0".into());
+        }
+        if !(self.surface_depth_m.is_finite() && self.surface_depth_m > 0.0) {
+            return Err(
+                "link.surface_depth_m: must be > 0 (0 means \"keep depth\" on ArduSub)".into(),
+            );
+        }
+        if !(self.surfaced_depth_m.is_finite() && self.surfaced_depth_m > self.surface_depth_m) {
+            return Err("link.surfaced_depth_m: must exceed link.surface_depth_m".into());
         }
         if !(self.altitude_m.is_finite() && self.altitude_m >= 0.0) {
             return Err("link.altitude_m: must be >= 0".into());
@@ -152,6 +197,12 @@ impl LinkConfig {
     }
     pub fn heartbeat_interval(&self) -> Duration {
         Duration::from_millis(self.heartbeat_interval_ms)
+    }
+    pub fn boot_wait(&self) -> Duration {
+        Duration::from_secs_f64(self.boot_wait_s)
+    }
+    pub fn surfaced_hold(&self) -> Duration {
+        Duration::from_secs_f64(self.surfaced_hold_s)
     }
     pub fn approval_repeat(&self) -> Duration {
         Duration::from_millis(self.approval_repeat_ms)
@@ -179,6 +230,16 @@ mod tests {
             ..Default::default()
         };
         assert!(c.validate().unwrap_err().contains("link.depth_m"));
+        let c = LinkConfig {
+            surface_depth_m: 0.0,
+            ..Default::default()
+        };
+        assert!(c.validate().unwrap_err().contains("link.surface_depth_m"));
+        let c = LinkConfig {
+            surfaced_depth_m: 0.05,
+            ..Default::default()
+        };
+        assert!(c.validate().unwrap_err().contains("link.surfaced_depth_m"));
         assert_eq!(LinkConfig::default().validate(), Ok(()));
     }
 }

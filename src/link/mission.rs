@@ -1,6 +1,7 @@
 //! Dives → MAVLink mission items: optional home at seq 0 (ArduPilot style), then per dive
 //! its start and end waypoints at depth (or altitude above the bed) and a surface point at
-//! its end, where the vehicle takes a GPS fix and the planner re-plans.
+//! its end, at a small depth (never z = 0, which ArduSub reads as "keep the altitude"), where
+//! the vehicle takes a GPS fix and the planner re-plans.
 
 use crate::geo::{LatLon, LocalFrame};
 use crate::plan::export::{qgc_wpl, WplRow};
@@ -24,6 +25,21 @@ pub struct MissionOptions {
     pub home_item: bool,
     /// Waypoint acceptance radius (param2), m.
     pub acceptance_radius: f64,
+    /// Depth of the surface point after each dive, m (> 0: ArduSub reads z = 0 as "keep the
+    /// current altitude" and would never come up).
+    pub surface_depth: f64,
+}
+
+impl MissionOptions {
+    /// The `[link]` settings (home item, acceptance radius, surface depth) with `vertical`.
+    pub fn from_link(cfg: &super::LinkConfig, vertical: Vertical) -> Self {
+        MissionOptions {
+            vertical,
+            home_item: cfg.home_item,
+            acceptance_radius: cfg.acceptance_radius_m,
+            surface_depth: cfg.surface_depth_m,
+        }
+    }
 }
 
 /// One mission item as we upload it (the fields the vehicle must keep).
@@ -140,6 +156,8 @@ pub enum MissionError {
     BadDepth(f64),
     #[error("altitude above the bed must be a positive number of metres, got {0}")]
     BadAltitude(f64),
+    #[error("surface point depth must be a positive number of metres, got {0}")]
+    BadSurfaceDepth(f64),
     #[error("dives[{0}]: coordinates must be finite")]
     BadCoordinates(usize),
     #[error("{0} mission items exceed the protocol's 65535")]
@@ -166,6 +184,10 @@ pub fn build(
         }
         Vertical::Altitude(a) => return Err(MissionError::BadAltitude(a)),
     };
+    if !(opts.surface_depth.is_finite() && opts.surface_depth > 0.0) {
+        return Err(MissionError::BadSurfaceDepth(opts.surface_depth));
+    }
+    let surface_z = -opts.surface_depth as f32;
     let n = plan.dives.len() * 3 + usize::from(opts.home_item);
     if n > u16::MAX as usize {
         return Err(MissionError::TooMany(n));
@@ -205,7 +227,7 @@ pub fn build(
         let s = push(
             MavFrame::MAV_FRAME_GLOBAL_RELATIVE_ALT_INT,
             end,
-            0.0,
+            surface_z,
             &mut items,
         );
         surface_seq.push(s);
@@ -234,6 +256,7 @@ mod tests {
             vertical: Vertical::Depth(3.5),
             home_item: true,
             acceptance_radius: 2.0,
+            surface_depth: 0.1,
         };
         let m = build(&plan(), &f, &opts).unwrap();
         assert_eq!(m.items.len(), 7);
@@ -249,9 +272,18 @@ mod tests {
         // 100 m east at 47° N is 100 / (cos 47° · 111.3 km/deg) ≈ 0.001316°.
         let (x, y) = f.to_local(LatLon::from_deg_e7(wp.x, wp.y));
         assert!((x - 100.0).abs() < 0.02 && y.abs() < 0.02, "{x} {y}");
+        // The surface point: at the dive's end, 10 cm down, never exactly 0.
         assert_eq!(
             (m.items[3].x, m.items[3].y, m.items[3].z),
-            (wp.x, wp.y, 0.0)
+            (wp.x, wp.y, -0.1)
+        );
+        let zero = MissionOptions {
+            surface_depth: 0.0,
+            ..opts
+        };
+        assert_eq!(
+            build(&plan(), &f, &zero),
+            Err(MissionError::BadSurfaceDepth(0.0))
         );
         assert_eq!(m.dive_ending_at(6), Some(1));
         assert_eq!(m.dive_ending_at(5), None);
@@ -265,6 +297,7 @@ mod tests {
             vertical: Vertical::Altitude(4.0),
             home_item: false,
             acceptance_radius: 2.0,
+            surface_depth: 0.1,
         };
         let m = build(&plan(), &f, &opts).unwrap();
         assert_eq!(m.items.len(), 6);
@@ -289,6 +322,7 @@ mod tests {
             vertical: Vertical::Depth(2.5),
             home_item: true,
             acceptance_radius: 2.0,
+            surface_depth: 0.1,
         };
         let wpl = build(&plan(), &f, &opts).unwrap().to_qgc_wpl();
         let rows: Vec<&str> = wpl.lines().collect();
@@ -312,6 +346,7 @@ mod tests {
             vertical: Vertical::Depth(3.333),
             home_item: true,
             acceptance_radius: 2.0,
+            surface_depth: 0.1,
         };
         let m = build(&plan(), &f, &opts).unwrap();
         let it = m.items[1];

@@ -1,6 +1,11 @@
 //! Vehicle state from the autopilot's messages (position and depth, armed and mode, mission
 //! progress, GPS fixes) and the events the daemon acts on, e.g. "surfaced, dive n finished".
 //! Pure: the receive time is an argument ([`Micros`], Unix time).
+//!
+//! "Surfaced" is judged from depth, not from "surface item reached" (ArduSub reports that
+//! item reached metres down): after a dive's last item is reached, the vehicle must stay
+//! shallower than a threshold for a hold time; the GPS fix at the surface comes with the
+//! event as a second witness. GPS is summarised: one event when the fix is gained or lost.
 
 use crate::geo::LatLon;
 use crate::nav::GpsFix;
@@ -25,6 +30,8 @@ pub struct VehicleState {
     pub armed: Option<bool>,
     /// Autopilot-specific mode number (ArduSub: 3 auto, 19 manual, …).
     pub custom_mode: Option<u32>,
+    /// Autopilot and vehicle type from the heartbeat (for mode names).
+    pub autopilot_type: Option<(MavAutopilot, MavType)>,
     pub system_status: Option<MavState>,
     pub mission_current: Option<u16>,
     pub mission_total: Option<u16>,
@@ -37,6 +44,64 @@ pub struct VehicleState {
     pub last_status_text: Option<String>,
     /// 3D fixes reported while deeper than [`MAX_FIX_DEPTH_M`] (not emitted).
     pub submerged_fixes_ignored: u64,
+    /// Usable fixes (3D, at the surface) received.
+    pub gps_fixes: u64,
+    /// A usable fix is held now (the last GPS report had one).
+    pub has_fix: bool,
+    /// The dive whose last item was reached, waiting to be seen at the surface.
+    pub surfacing_dive: Option<usize>,
+}
+
+impl VehicleState {
+    /// The mode as the autopilot's manual names it (ArduSub), else its number.
+    pub fn mode_text(&self) -> Option<String> {
+        let m = self.custom_mode?;
+        Some(
+            match self.autopilot_type.and_then(|(a, t)| mode_name(a, t, m)) {
+                Some(n) => n.to_string(),
+                None => m.to_string(),
+            },
+        )
+    }
+}
+
+/// The name of custom mode `mode` for this autopilot and vehicle type, where known: ArduSub
+/// (ArduPilot on a submarine) modes as its documentation numbers them.
+pub fn mode_name(autopilot: MavAutopilot, vehicle: MavType, mode: u32) -> Option<&'static str> {
+    if autopilot != MavAutopilot::MAV_AUTOPILOT_ARDUPILOTMEGA
+        || vehicle != MavType::MAV_TYPE_SUBMARINE
+    {
+        return None;
+    }
+    Some(match mode {
+        0 => "STABILIZE",
+        1 => "ACRO",
+        2 => "ALT_HOLD",
+        3 => "AUTO",
+        4 => "GUIDED",
+        7 => "CIRCLE",
+        9 => "SURFACE",
+        16 => "POSHOLD",
+        19 => "MANUAL",
+        _ => return None,
+    })
+}
+
+/// When a dive counts as finished: shallower than `depth` m for `hold_us` after its last
+/// item was reached.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SurfaceRule {
+    pub depth: f64,
+    pub hold_us: Micros,
+}
+
+impl Default for SurfaceRule {
+    fn default() -> Self {
+        SurfaceRule {
+            depth: 0.3,
+            hold_us: 2_000_000,
+        }
+    }
 }
 
 /// GPS fixes count only this close to the surface (m); the antenna is dry only there.
@@ -54,8 +119,12 @@ pub enum MonitorEvent {
         dive: usize,
         fix: Option<GpsFix>,
     },
-    /// A position fix from the GPS (3D or better).
+    /// A position fix from the GPS (3D or better, at the surface): telemetry, every one.
     GpsFix(GpsFix),
+    /// The GPS has a usable fix again (after none, or at the start).
+    GpsFixGained(GpsFix),
+    /// The GPS reports no usable fix any more (dived, or lost the sky).
+    GpsFixLost,
     StatusText(MavSeverity, String),
 }
 
@@ -64,6 +133,11 @@ pub struct Monitor {
     state: VehicleState,
     system_id: u8,
     mission: Option<Mission>,
+    rule: SurfaceRule,
+    /// Since when the vehicle has been shallower than the rule's depth while a dive waits.
+    shallow_since: Option<Micros>,
+    /// The fix taken at the surface while a dive waits.
+    surface_fix: Option<GpsFix>,
 }
 
 impl Monitor {
@@ -75,6 +149,22 @@ impl Monitor {
         }
     }
 
+    /// Watch `[link]`'s autopilot with its surfacing rule.
+    pub fn from_config(cfg: &super::LinkConfig) -> Self {
+        Monitor {
+            rule: SurfaceRule {
+                depth: cfg.surfaced_depth_m,
+                hold_us: super::machine::micros(cfg.surfaced_hold()),
+            },
+            ..Self::new(cfg.system_id)
+        }
+    }
+
+    pub fn with_rule(mut self, rule: SurfaceRule) -> Self {
+        self.rule = rule;
+        self
+    }
+
     pub fn state(&self) -> &VehicleState {
         &self.state
     }
@@ -84,6 +174,8 @@ impl Monitor {
         self.mission = Some(mission);
         self.state.dives_finished = 0;
         self.state.last_reached = None;
+        self.state.surfacing_dive = None;
+        self.shallow_since = None;
     }
 
     pub fn set_system_id(&mut self, system_id: u8) {
@@ -97,13 +189,46 @@ impl Monitor {
 
     /// Feed a message (received at `now`, Unix µs) or a tick.
     pub fn handle(&mut self, now: Micros, input: Input<'_>) -> Output<MonitorEvent> {
-        match input {
-            Input::Message(sys, _, msg) => Output {
-                events: self.on_message(now, sys, msg),
-                ..Output::default()
-            },
-            Input::Tick | Input::Cancel => Output::default(),
+        let mut events = match input {
+            Input::Message(sys, _, msg) => self.on_message(now, sys, msg),
+            Input::Tick | Input::Cancel => vec![],
+        };
+        events.extend(self.check_surface(now));
+        Output {
+            send: vec![],
+            wake_at: self.shallow_since.map(|t| t + self.rule.hold_us),
+            events,
         }
+    }
+
+    /// While a dive waits: shallow long enough → surfaced; deeper again → start over.
+    fn check_surface(&mut self, now: Micros) -> Option<MonitorEvent> {
+        let dive = self.state.surfacing_dive?;
+        let shallow = self.state.depth.is_some_and(|d| d < self.rule.depth);
+        if !shallow {
+            self.shallow_since = None;
+            self.surface_fix = None;
+            return None;
+        }
+        let since = *self.shallow_since.get_or_insert(now);
+        if now < since + self.rule.hold_us {
+            return None;
+        }
+        let s = &mut self.state;
+        s.dives_finished = s.dives_finished.max(dive + 1);
+        s.surfacing_dive = None;
+        self.shallow_since = None;
+        let fix = self.surface_fix.take();
+        tracing::info!(
+            dive,
+            depth = s.depth,
+            gps_fix = fix.is_some(),
+            "surfaced: dive finished"
+        );
+        if fix.is_none() {
+            tracing::warn!(dive, "surfaced by depth, but no GPS fix yet");
+        }
+        Some(MonitorEvent::Surfaced { dive, fix })
     }
 
     fn on_message(&mut self, t_us: Micros, sys: u8, msg: &MavMessage) -> Vec<MonitorEvent> {
@@ -129,6 +254,7 @@ impl Monitor {
                     ev.push(MonitorEvent::ModeChanged(hb.custom_mode));
                 }
                 s.system_status = Some(hb.system_status);
+                s.autopilot_type = Some((hb.autopilot, hb.mavtype));
             }
             MavMessage::GLOBAL_POSITION_INT(p) => {
                 let ll = LatLon::from_deg_e7(p.lat, p.lon);
@@ -150,9 +276,16 @@ impl Monitor {
                 s.last_reached = Some(r.seq);
                 ev.push(MonitorEvent::ItemReached(r.seq));
                 if let Some(dive) = self.mission.as_ref().and_then(|m| m.dive_ending_at(r.seq)) {
-                    s.dives_finished = s.dives_finished.max(dive + 1);
-                    tracing::info!(dive, seq = r.seq, "surfaced: dive finished");
-                    ev.push(MonitorEvent::Surfaced { dive, fix: None });
+                    // Reached is not surfaced: wait for the depth (check_surface).
+                    tracing::info!(
+                        dive,
+                        seq = r.seq,
+                        depth = s.depth,
+                        "dive's last item reached"
+                    );
+                    s.surfacing_dive = Some(dive);
+                    self.shallow_since = None;
+                    self.surface_fix = None;
                 }
             }
             MavMessage::GPS_RAW_INT(g) => {
@@ -161,9 +294,16 @@ impl Monitor {
                 // Below the surface a "fix" is the receiver's stale last one: never pass it on
                 // to reset dead reckoning.
                 let submerged = s.depth.is_some_and(|d| d > MAX_FIX_DEPTH_M);
-                if submerged && g.fix_type as u8 >= GpsFixType::GPS_FIX_TYPE_3D_FIX as u8 {
+                let three_d = g.fix_type as u8 >= GpsFixType::GPS_FIX_TYPE_3D_FIX as u8;
+                if submerged && three_d {
                     s.submerged_fixes_ignored += 1;
-                } else if g.fix_type as u8 >= GpsFixType::GPS_FIX_TYPE_3D_FIX as u8 {
+                }
+                if (!three_d || submerged) && s.has_fix {
+                    s.has_fix = false;
+                    tracing::info!("GPS fix lost");
+                    ev.push(MonitorEvent::GpsFixLost);
+                }
+                if three_d && !submerged {
                     // h_acc (mm) when the extension is present, else eph (HDOP × 100) unknown.
                     let h_acc = (g.h_acc > 0).then(|| g.h_acc as f64 / 1000.0);
                     let ll = LatLon::from_deg_e7(g.lat, g.lon);
@@ -174,6 +314,15 @@ impl Monitor {
                         h_acc,
                     };
                     s.last_fix = Some(fix);
+                    s.gps_fixes += 1;
+                    if !s.has_fix {
+                        s.has_fix = true;
+                        tracing::info!(lat = fix.lat, lon = fix.lon, "GPS fix gained");
+                        ev.push(MonitorEvent::GpsFixGained(fix));
+                    }
+                    if s.surfacing_dive.is_some() {
+                        self.surface_fix = Some(fix);
+                    }
                     ev.push(MonitorEvent::GpsFix(fix));
                 }
             }
@@ -206,6 +355,7 @@ mod tests {
             vertical: Vertical::Depth(3.0),
             home_item: true,
             acceptance_radius: 2.0,
+            surface_depth: 0.1,
         };
         let mut m = Monitor::new(1);
         m.set_mission(build(&plan, &f, &opts).unwrap());
@@ -237,16 +387,36 @@ mod tests {
             m.on_message(0, 1, &reached(2)),
             vec![MonitorEvent::ItemReached(2)]
         );
+        // The surface item reached at 2.5 m is not "surfaced" (ArduSub does just that).
         assert_eq!(
             m.on_message(0, 1, &reached(3)),
-            vec![
-                MonitorEvent::ItemReached(3),
-                MonitorEvent::Surfaced { dive: 0, fix: None }
-            ]
+            vec![MonitorEvent::ItemReached(3)]
         );
         assert!(m.on_message(0, 1, &reached(3)).is_empty(), "repeat");
+        assert_eq!(m.state().surfacing_dive, Some(0));
+        let at = |depth_mm: i32| {
+            MavMessage::GLOBAL_POSITION_INT(GLOBAL_POSITION_INT_DATA {
+                relative_alt: -depth_mm,
+                ..Default::default()
+            })
+        };
+        let msg = |m: &mut Monitor, t, x: &MavMessage| m.handle(t, Input::Message(1, 1, x));
+        assert!(msg(&mut m, 9_000_000, &at(2500)).events.is_empty());
+        // Up at 0.1 m from 10 s: surfaced once it has held 2 s, not before.
+        let o = msg(&mut m, 10_000_000, &at(100));
+        assert!(o.events.is_empty());
+        assert_eq!(o.wake_at, Some(12_000_000));
+        assert!(m.handle(11_999_999, Input::Tick).events.is_empty());
+        assert_eq!(
+            m.handle(12_000_000, Input::Tick).events,
+            vec![MonitorEvent::Surfaced { dive: 0, fix: None }]
+        );
+        assert!(m.handle(13_000_000, Input::Tick).events.is_empty(), "once");
         m.on_message(0, 1, &reached(6));
+        msg(&mut m, 20_000_000, &at(50));
+        msg(&mut m, 23_000_000, &at(50));
         assert_eq!(m.state().dives_finished, 2);
+        assert_eq!(m.state().mode_text().as_deref(), Some("AUTO"));
     }
 
     #[test]
@@ -266,15 +436,23 @@ mod tests {
             .on_message(5, 1, &raw(GpsFixType::GPS_FIX_TYPE_NO_FIX))
             .is_empty());
         let ev = m.on_message(7, 1, &raw(GpsFixType::GPS_FIX_TYPE_3D_FIX));
+        let fix = GpsFix {
+            t_us: 7,
+            lat: 47.0,
+            lon: 8.0,
+            h_acc: Some(1.5),
+        };
         assert_eq!(
             ev,
-            vec![MonitorEvent::GpsFix(GpsFix {
-                t_us: 7,
-                lat: 47.0,
-                lon: 8.0,
-                h_acc: Some(1.5)
-            })]
+            vec![MonitorEvent::GpsFixGained(fix), MonitorEvent::GpsFix(fix)]
         );
+        // The next fix is telemetry only: gained is said once.
+        assert_eq!(
+            m.on_message(7, 1, &raw(GpsFixType::GPS_FIX_TYPE_3D_FIX))
+                .len(),
+            1
+        );
+        assert_eq!(m.state().gps_fixes, 2);
         assert_eq!(m.state().satellites, Some(9));
         // Diving: the receiver still claims its last fix; it is not passed on.
         let deep = MavMessage::GLOBAL_POSITION_INT(GLOBAL_POSITION_INT_DATA {
@@ -282,10 +460,87 @@ mod tests {
             ..Default::default()
         });
         m.on_message(8, 1, &deep);
+        assert_eq!(
+            m.on_message(9, 1, &raw(GpsFixType::GPS_FIX_TYPE_3D_FIX)),
+            vec![MonitorEvent::GpsFixLost]
+        );
         assert!(m
             .on_message(9, 1, &raw(GpsFixType::GPS_FIX_TYPE_3D_FIX))
             .is_empty());
-        assert_eq!(m.state().submerged_fixes_ignored, 1);
+        assert_eq!(m.state().submerged_fixes_ignored, 2);
         assert_eq!(m.state().last_fix.unwrap().t_us, 7);
+    }
+
+    /// The surfacing rule over varied traces: a bob above the threshold shorter than the hold
+    /// does not count, a dip below restarts the hold, and the surface fix is the witness.
+    #[test]
+    fn surfaced_needs_the_depth_held_after_the_last_item() {
+        let plan = PlanFile::new(vec![Dive::new([0.0, 0.0], [50.0, 0.0])]);
+        let f = LocalFrame::new(LatLon::new(47.0, 8.0));
+        let opts = MissionOptions {
+            vertical: Vertical::Depth(3.0),
+            home_item: true,
+            acceptance_radius: 2.0,
+            surface_depth: 0.1,
+        };
+        let mission = build(&plan, &f, &opts).unwrap();
+        let rule = SurfaceRule {
+            depth: 0.3,
+            hold_us: 2_000_000,
+        };
+        // (trace of (t s, depth m), surfaced at t s or never)
+        let cases: [(&[(f64, f64)], Option<f64>); 4] = [
+            (&[(0.0, 2.85), (30.0, 2.86), (60.0, 2.86)], None),
+            (
+                &[
+                    (0.0, 2.0),
+                    (5.0, 0.2),
+                    (6.0, 0.5),
+                    (7.0, 0.1),
+                    (8.0, 0.1),
+                    (9.5, 0.1),
+                ],
+                Some(9.5),
+            ),
+            (&[(0.0, 0.25), (1.0, 0.28), (2.0, 0.29)], Some(2.0)),
+            (&[(0.0, 1.0), (1.0, 0.31), (4.0, 0.31)], None),
+        ];
+        for (k, (trace, want)) in cases.iter().enumerate() {
+            let mut m = Monitor::new(1).with_rule(rule);
+            m.set_mission(mission.clone());
+            let reached = MavMessage::MISSION_ITEM_REACHED(MISSION_ITEM_REACHED_DATA { seq: 3 });
+            m.handle(0, Input::Message(1, 1, &reached));
+            let mut got = None;
+            for &(t, d) in trace.iter() {
+                let us = (t * 1e6) as u64;
+                let pos = MavMessage::GLOBAL_POSITION_INT(GLOBAL_POSITION_INT_DATA {
+                    relative_alt: -(d * 1000.0) as i32,
+                    ..Default::default()
+                });
+                let mut ev = m.handle(us, Input::Message(1, 1, &pos)).events;
+                if d < 0.3 {
+                    let gps = MavMessage::GPS_RAW_INT(GPS_RAW_INT_DATA {
+                        lat: 470_000_000,
+                        lon: 80_000_000,
+                        fix_type: GpsFixType::GPS_FIX_TYPE_3D_FIX,
+                        ..Default::default()
+                    });
+                    ev.extend(m.handle(us, Input::Message(1, 1, &gps)).events);
+                }
+                for e in ev {
+                    if let MonitorEvent::Surfaced { dive, fix } = e {
+                        assert_eq!(dive, 0);
+                        assert!(fix.is_some(), "case {k}: the surface fix is the witness");
+                        got = Some(t);
+                    }
+                }
+            }
+            assert_eq!(got, *want, "case {k}");
+            assert_eq!(
+                m.state().dives_finished,
+                usize::from(want.is_some()),
+                "case {k}"
+            );
+        }
     }
 }

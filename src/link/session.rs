@@ -389,7 +389,7 @@ pub async fn run_session(
     let mut core = Core {
         cfg,
         peer: Peer::from_config(cfg),
-        monitor: Monitor::new(cfg.system_id),
+        monitor: Monitor::from_config(cfg),
         transfer: None,
         queue: VecDeque::new(),
         approval: None,

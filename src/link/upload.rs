@@ -36,6 +36,10 @@ pub struct UploadConfig {
     pub verify_skip_home: bool,
     /// Start the mission once accepted (and verified).
     pub start: bool,
+    /// Before starting: wait for MAV_STATE_STANDBY, arm, and retry a refused start.
+    pub arm: bool,
+    /// How long a booting autopilot may refuse (NO_SPACE, not STANDBY, start refused).
+    pub boot_wait: Duration,
 }
 
 impl UploadConfig {
@@ -51,6 +55,8 @@ impl UploadConfig {
             verify: false,
             verify_skip_home: cfg.home_item,
             start: false,
+            arm: cfg.arm,
+            boot_wait: cfg.boot_wait(),
         }
     }
 }
@@ -94,10 +100,34 @@ pub enum UploadError {
     },
     #[error("read-back differs from the upload: {0}")]
     VerifyMismatch(String),
-    #[error("autopilot refused MAV_CMD_MISSION_START: {0:?}")]
-    StartRejected(MavResult),
+    #[error("autopilot refused MAV_CMD_MISSION_START: {result:?}{}", says(text))]
+    StartRejected {
+        result: MavResult,
+        /// The autopilot's last STATUSTEXT (ArduSub: "AUTO requires position").
+        text: Option<String>,
+    },
+    #[error(
+        "autopilot refused to arm (MAV_CMD_COMPONENT_ARM_DISARM): {result:?}{}",
+        says(text)
+    )]
+    ArmRejected {
+        result: MavResult,
+        text: Option<String>,
+    },
+    #[error("autopilot not ready to start: state {status:?} after {waited_s:.0} s (want MAV_STATE_STANDBY){}", says(text))]
+    NotReady {
+        status: Option<MavState>,
+        waited_s: f64,
+        text: Option<String>,
+    },
     #[error("cancelled")]
     Cancelled,
+}
+
+fn says(text: &Option<String>) -> String {
+    text.as_ref()
+        .map(|t| format!(" (autopilot says: {t})"))
+        .unwrap_or_default()
 }
 
 #[derive(Debug, Clone, PartialEq)]
@@ -136,8 +166,17 @@ enum State {
         count: u16,
         next: u16,
     },
+    /// Waiting for the autopilot to report MAV_STATE_STANDBY (or ACTIVE) before arming.
+    WaitReady,
+    Arming {
+        confirmation: u8,
+    },
     Starting {
         confirmation: u8,
+    },
+    /// Arm (`arm`) or start was refused while booting: ask again when the timer fires.
+    RetryLater {
+        arm: bool,
     },
     Done,
 }
@@ -155,6 +194,12 @@ pub struct Upload {
     /// Time of the latest call, and the armed timer's deadline.
     now: Micros,
     deadline: Option<Micros>,
+    /// What the autopilot's heartbeats and texts said last (for boot handling and errors).
+    ap_status: Option<MavState>,
+    ap_armed: Option<bool>,
+    last_text: Option<String>,
+    /// Since when the autopilot has been refusing for boot reasons.
+    boot_since: Option<Micros>,
 }
 
 const MISSION: MavMissionType = MavMissionType::MAV_MISSION_TYPE_MISSION;
@@ -174,6 +219,10 @@ impl Upload {
             download: None,
             now: 0,
             deadline: None,
+            ap_status: None,
+            ap_armed: None,
+            last_text: None,
+            boot_since: None,
         }
     }
 
@@ -285,7 +334,39 @@ impl Upload {
         }
     }
 
+    fn booting(&self) -> bool {
+        !matches!(
+            self.ap_status,
+            Some(MavState::MAV_STATE_STANDBY | MavState::MAV_STATE_ACTIVE)
+        )
+    }
+
+    /// Whether a boot-time refusal may still be retried (starts the clock on the first).
+    fn within_boot_wait(&mut self) -> bool {
+        let since = *self.boot_since.get_or_insert(self.now);
+        self.now < since + micros(self.cfg.boot_wait)
+    }
+
     fn on_message(&mut self, msg: &MavMessage) -> Step {
+        match msg {
+            MavMessage::HEARTBEAT(hb) if hb.autopilot != MavAutopilot::MAV_AUTOPILOT_INVALID => {
+                self.ap_status = Some(hb.system_status);
+                self.ap_armed = Some(
+                    hb.base_mode
+                        .contains(MavModeFlag::MAV_MODE_FLAG_SAFETY_ARMED),
+                );
+                if self.state == State::WaitReady && !self.booting() {
+                    tracing::info!(status = ?hb.system_status, "autopilot ready");
+                    return self.arm_or_start();
+                }
+                return Step::default();
+            }
+            MavMessage::STATUSTEXT(t) => {
+                self.last_text = t.text.to_str().ok().map(|s| s.trim().to_string());
+                return Step::default();
+            }
+            _ => {}
+        }
         match (&self.state, msg) {
             (State::Sending { .. }, MavMessage::MISSION_REQUEST_INT(r))
                 if r.mission_type == MISSION =>
@@ -299,6 +380,21 @@ impl Upload {
                 self.on_request(r.seq)
             }
             (State::Sending { .. }, MavMessage::MISSION_ACK(a)) if a.mission_type == MISSION => {
+                if a.mavtype == MavMissionResult::MAV_MISSION_NO_SPACE
+                    && self.booting()
+                    && self.within_boot_wait()
+                {
+                    // ArduSub answers NO_SPACE ("Only 0 items are supported") until it has
+                    // booted: send MISSION_COUNT again when the timer fires.
+                    tracing::info!(status = ?self.ap_status, "upload refused NO_SPACE while the autopilot boots; retrying");
+                    self.state = State::Sending { last_sent: None };
+                    self.requested.iter_mut().for_each(|r| *r = false);
+                    self.retries_left = self.cfg.retries;
+                    return Step {
+                        timer: Some(self.cfg.mission_timeout),
+                        ..Step::default()
+                    };
+                }
                 if a.mavtype != MavMissionResult::MAV_MISSION_ACCEPTED {
                     return self.finish(vec![], Outcome::Failed(UploadError::Rejected(a.mavtype)));
                 }
@@ -373,22 +469,67 @@ impl Upload {
                     out
                 }
             }
-            (&State::Starting { .. }, MavMessage::COMMAND_ACK(a))
-                if a.command == MavCmd::MAV_CMD_MISSION_START =>
+            (&State::Arming { .. }, MavMessage::COMMAND_ACK(a))
+                if a.command == MavCmd::MAV_CMD_COMPONENT_ARM_DISARM =>
             {
                 match a.result {
-                    MavResult::MAV_RESULT_ACCEPTED => self.finish(
-                        vec![],
-                        Outcome::Accepted {
-                            verified: self.verified,
-                            started: true,
-                        },
-                    ),
+                    MavResult::MAV_RESULT_ACCEPTED => {
+                        tracing::info!("armed");
+                        self.ap_armed = Some(true);
+                        self.retries_left = self.cfg.command_retries;
+                        self.send_start(0)
+                    }
                     MavResult::MAV_RESULT_IN_PROGRESS => Step {
                         timer: Some(self.cfg.command_timeout),
                         ..Step::default()
                     },
-                    r => self.finish(vec![], Outcome::Failed(UploadError::StartRejected(r))),
+                    r if self.within_boot_wait() => {
+                        tracing::info!(result = ?r, text = ?self.last_text, "arming refused; retrying");
+                        self.retry_later(true)
+                    }
+                    r => {
+                        let text = self.last_text.clone();
+                        self.finish(
+                            vec![],
+                            Outcome::Failed(UploadError::ArmRejected { result: r, text }),
+                        )
+                    }
+                }
+            }
+            (&State::Starting { .. }, MavMessage::COMMAND_ACK(a))
+                if a.command == MavCmd::MAV_CMD_MISSION_START =>
+            {
+                match a.result {
+                    MavResult::MAV_RESULT_ACCEPTED => {
+                        tracing::info!("mission started");
+                        self.finish(
+                            vec![],
+                            Outcome::Accepted {
+                                verified: self.verified,
+                                started: true,
+                            },
+                        )
+                    }
+                    MavResult::MAV_RESULT_IN_PROGRESS => Step {
+                        timer: Some(self.cfg.command_timeout),
+                        ..Step::default()
+                    },
+                    // With the start sequence on, a refusal while the autopilot lacks a
+                    // position (ArduSub: "AUTO requires position") is retried.
+                    r if self.cfg.arm
+                        && r != MavResult::MAV_RESULT_UNSUPPORTED
+                        && self.within_boot_wait() =>
+                    {
+                        tracing::info!(result = ?r, text = ?self.last_text, "mission start refused; retrying");
+                        self.retry_later(false)
+                    }
+                    r => {
+                        let text = self.last_text.clone();
+                        self.finish(
+                            vec![],
+                            Outcome::Failed(UploadError::StartRejected { result: r, text }),
+                        )
+                    }
                 }
             }
             _ => Step::default(),
@@ -432,6 +573,32 @@ impl Upload {
     }
 
     fn on_timer(&mut self) -> Step {
+        match self.state {
+            State::WaitReady => {
+                if self.within_boot_wait() {
+                    return Step {
+                        timer: Some(self.cfg.command_timeout),
+                        ..Step::default()
+                    };
+                }
+                let waited_s = self.cfg.boot_wait.as_secs_f64();
+                let e = UploadError::NotReady {
+                    status: self.ap_status,
+                    waited_s,
+                    text: self.last_text.clone(),
+                };
+                return self.finish(vec![], Outcome::Failed(e));
+            }
+            State::RetryLater { arm } => {
+                self.retries_left = self.cfg.command_retries;
+                return if arm {
+                    self.send_arm(0)
+                } else {
+                    self.send_start(0)
+                };
+            }
+            _ => {}
+        }
         if self.retries_left == 0 {
             let (stage, detail) = match &self.state {
                 State::Sending { last_sent: None } => {
@@ -493,6 +660,8 @@ impl Upload {
             },
             State::ReadItem { count, next } => self.read_next(count, next),
             State::Starting { confirmation } => self.send_start(confirmation.wrapping_add(1)),
+            State::Arming { confirmation } => self.send_arm(confirmation.wrapping_add(1)),
+            State::WaitReady | State::RetryLater { .. } => Step::default(),
             State::Idle | State::Done => Step::default(),
         }
     }
@@ -521,6 +690,18 @@ impl Upload {
     }
 
     fn after_verify(&mut self) -> Step {
+        if self.cfg.start && self.cfg.arm {
+            self.boot_since = None;
+            if self.booting() {
+                tracing::info!(status = ?self.ap_status, "waiting for MAV_STATE_STANDBY before arming");
+                self.state = State::WaitReady;
+                return Step {
+                    timer: Some(self.cfg.command_timeout),
+                    ..Step::default()
+                };
+            }
+            return self.arm_or_start();
+        }
         if self.cfg.start {
             self.retries_left = self.cfg.command_retries;
             return self.send_start(0);
@@ -535,7 +716,43 @@ impl Upload {
         )
     }
 
+    /// Ready: arm unless armed already, then start.
+    fn arm_or_start(&mut self) -> Step {
+        self.retries_left = self.cfg.command_retries;
+        if self.ap_armed == Some(true) {
+            tracing::info!("already armed: starting the mission");
+            return self.send_start(0);
+        }
+        self.send_arm(0)
+    }
+
+    fn retry_later(&mut self, arm: bool) -> Step {
+        self.state = State::RetryLater { arm };
+        Step {
+            timer: Some(self.cfg.command_timeout),
+            ..Step::default()
+        }
+    }
+
+    fn send_arm(&mut self, confirmation: u8) -> Step {
+        tracing::info!(confirmation, "arming (MAV_CMD_COMPONENT_ARM_DISARM)");
+        self.state = State::Arming { confirmation };
+        Step {
+            send: vec![MavMessage::COMMAND_LONG(COMMAND_LONG_DATA {
+                param1: 1.0,
+                command: MavCmd::MAV_CMD_COMPONENT_ARM_DISARM,
+                target_system: self.cfg.target_system,
+                target_component: self.cfg.target_component,
+                confirmation,
+                ..Default::default()
+            })],
+            timer: Some(self.cfg.command_timeout),
+            outcome: None,
+        }
+    }
+
     fn send_start(&mut self, confirmation: u8) -> Step {
+        tracing::info!(confirmation, "starting the mission (MAV_CMD_MISSION_START)");
         self.state = State::Starting { confirmation };
         Step {
             send: vec![MavMessage::COMMAND_LONG(COMMAND_LONG_DATA {

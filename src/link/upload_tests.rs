@@ -37,6 +37,8 @@ fn cfg() -> UploadConfig {
         verify: false,
         verify_skip_home: false,
         start: false,
+        arm: false,
+        boot_wait: Duration::from_secs(60),
     }
 }
 
@@ -193,6 +195,8 @@ fn a_premature_accepted_ack_is_not_success() {
 fn error_ack_is_reported_by_name() {
     let mut u = Upload::new(items(3), cfg());
     u.start(0);
+    // A booted autopilot (STANDBY): NO_SPACE is final.
+    from_ap(&mut u, &hb(MavState::MAV_STATE_STANDBY, false));
     from_ap(&mut u, &req(0));
     let o = from_ap(&mut u, &ack(MavMissionResult::MAV_MISSION_NO_SPACE));
     let Some(Outcome::Failed(e)) = outcome(&o) else {
@@ -544,4 +548,219 @@ fn download_collects_the_autopilots_items() {
     u.start(0);
     let o = from_ap(&mut u, &count(0));
     assert_eq!(outcome(&o), Some(Outcome::Downloaded(vec![])));
+}
+
+fn hb(status: MavState, armed: bool) -> MavMessage {
+    MavMessage::HEARTBEAT(HEARTBEAT_DATA {
+        mavtype: MavType::MAV_TYPE_SUBMARINE,
+        autopilot: MavAutopilot::MAV_AUTOPILOT_ARDUPILOTMEGA,
+        system_status: status,
+        base_mode: if armed {
+            MavModeFlag::MAV_MODE_FLAG_SAFETY_ARMED
+        } else {
+            MavModeFlag::empty()
+        },
+        ..Default::default()
+    })
+}
+
+fn text(t: &str) -> MavMessage {
+    let mut b = [0u8; 50];
+    b[..t.len()].copy_from_slice(t.as_bytes());
+    MavMessage::STATUSTEXT(STATUSTEXT_DATA {
+        severity: MavSeverity::MAV_SEVERITY_WARNING,
+        text: mavlink_core::types::CharArray::new(b),
+        ..Default::default()
+    })
+}
+
+fn cmd_ack(command: MavCmd, r: MavResult) -> MavMessage {
+    MavMessage::COMMAND_ACK(COMMAND_ACK_DATA {
+        command,
+        result: r,
+        ..Default::default()
+    })
+}
+
+fn sent_command(o: &Out) -> (MavCmd, u8) {
+    match o.send.as_slice() {
+        [MavMessage::COMMAND_LONG(c)] => (c.command, c.confirmation),
+        other => panic!("expected one command, got {other:?}"),
+    }
+}
+
+/// ArduSub right after boot: NO_SPACE while booting is retried (MISSION_COUNT again) until
+/// it is up, then the upload goes through; past `boot_wait` the refusal is final.
+#[test]
+fn no_space_while_booting_is_retried_within_the_boot_wait() {
+    let mut u = Upload::new(items(2), cfg());
+    u.start(0);
+    from_ap(&mut u, &hb(MavState::MAV_STATE_BOOT, false));
+    for k in 0..3 {
+        let o = from_ap(&mut u, &ack(MavMissionResult::MAV_MISSION_NO_SPACE));
+        assert!(o.send.is_empty() && outcome(&o).is_none(), "refusal {k}");
+        assert!(matches!(
+            timer(&mut u).send[..],
+            [MavMessage::MISSION_COUNT(_)]
+        ));
+    }
+    from_ap(&mut u, &hb(MavState::MAV_STATE_STANDBY, false));
+    from_ap(&mut u, &req(0));
+    from_ap(&mut u, &req(1));
+    let o = from_ap(&mut u, &ack(MavMissionResult::MAV_MISSION_ACCEPTED));
+    assert!(matches!(outcome(&o), Some(Outcome::Accepted { .. })));
+
+    // Still booting after the wait: the refusal stands.
+    let mut u = Upload::new(
+        items(2),
+        UploadConfig {
+            boot_wait: Duration::from_secs(5),
+            ..cfg()
+        },
+    );
+    u.start(0);
+    from_ap(&mut u, &ack(MavMissionResult::MAV_MISSION_NO_SPACE));
+    let mut refusals = 1;
+    let end = loop {
+        timer(&mut u);
+        let o = from_ap(&mut u, &ack(MavMissionResult::MAV_MISSION_NO_SPACE));
+        refusals += 1;
+        if let Some(e) = outcome(&o) {
+            break e;
+        }
+        assert!(refusals < 100);
+    };
+    assert_eq!(
+        end,
+        Outcome::Failed(UploadError::Rejected(
+            MavMissionResult::MAV_MISSION_NO_SPACE
+        ))
+    );
+    // 1.5 s between attempts: the refusals at 0, 1.5, 3, 4.5 s are retried, the one at 6 s not.
+    assert_eq!(refusals, 5);
+}
+
+fn accepted_upload(c: UploadConfig) -> (Upload, Out) {
+    let mut u = Upload::new(items(1), c);
+    u.start(0);
+    from_ap(&mut u, &req(0));
+    let o = from_ap(&mut u, &ack(MavMissionResult::MAV_MISSION_ACCEPTED));
+    (u, o)
+}
+
+/// The start sequence: wait for STANDBY, arm, then start; a start refused for lack of a
+/// position is retried until accepted, each refusal's STATUSTEXT kept for the error.
+#[test]
+fn arm_sequence_waits_for_standby_arms_and_retries_the_start() {
+    let c = UploadConfig {
+        start: true,
+        arm: true,
+        ..cfg()
+    };
+    let mut u = Upload::new(items(1), c.clone());
+    u.start(0);
+    from_ap(&mut u, &hb(MavState::MAV_STATE_BOOT, false));
+    from_ap(&mut u, &req(0));
+    let o = from_ap(&mut u, &ack(MavMissionResult::MAV_MISSION_ACCEPTED));
+    assert!(o.send.is_empty(), "waits for STANDBY: {o:?}");
+    assert!(timer(&mut u).send.is_empty());
+    let o = from_ap(&mut u, &hb(MavState::MAV_STATE_STANDBY, false));
+    assert_eq!(sent_command(&o), (MavCmd::MAV_CMD_COMPONENT_ARM_DISARM, 0));
+    let MavMessage::COMMAND_LONG(arm) = &o.send[0] else {
+        unreachable!()
+    };
+    assert_eq!(arm.param1, 1.0);
+    // Lost ACK: resent with the confirmation counted up.
+    assert_eq!(
+        sent_command(&timer(&mut u)),
+        (MavCmd::MAV_CMD_COMPONENT_ARM_DISARM, 1)
+    );
+    let o = from_ap(
+        &mut u,
+        &cmd_ack(
+            MavCmd::MAV_CMD_COMPONENT_ARM_DISARM,
+            MavResult::MAV_RESULT_ACCEPTED,
+        ),
+    );
+    assert_eq!(sent_command(&o), (MavCmd::MAV_CMD_MISSION_START, 0));
+    for _ in 0..3 {
+        from_ap(&mut u, &text("AUTO requires position"));
+        let o = from_ap(
+            &mut u,
+            &cmd_ack(MavCmd::MAV_CMD_MISSION_START, MavResult::MAV_RESULT_FAILED),
+        );
+        assert!(o.send.is_empty() && outcome(&o).is_none());
+        assert_eq!(
+            sent_command(&timer(&mut u)),
+            (MavCmd::MAV_CMD_MISSION_START, 0)
+        );
+    }
+    let o = from_ap(
+        &mut u,
+        &cmd_ack(
+            MavCmd::MAV_CMD_MISSION_START,
+            MavResult::MAV_RESULT_ACCEPTED,
+        ),
+    );
+    assert_eq!(
+        outcome(&o),
+        Some(Outcome::Accepted {
+            verified: false,
+            started: true
+        })
+    );
+
+    // Armed already: straight to the start.
+    let mut u = Upload::new(items(1), c.clone());
+    u.start(0);
+    from_ap(&mut u, &hb(MavState::MAV_STATE_ACTIVE, true));
+    from_ap(&mut u, &req(0));
+    let o = from_ap(&mut u, &ack(MavMissionResult::MAV_MISSION_ACCEPTED));
+    assert_eq!(sent_command(&o), (MavCmd::MAV_CMD_MISSION_START, 0));
+
+    // Without the sequence a refused start is final and carries the autopilot's text.
+    let (mut u, _) = accepted_upload(UploadConfig {
+        start: true,
+        ..cfg()
+    });
+    from_ap(&mut u, &text("AUTO requires position"));
+    let o = from_ap(
+        &mut u,
+        &cmd_ack(MavCmd::MAV_CMD_MISSION_START, MavResult::MAV_RESULT_FAILED),
+    );
+    let Some(Outcome::Failed(e)) = outcome(&o) else {
+        panic!("{o:?}")
+    };
+    assert_eq!(
+        e.to_string(),
+        "autopilot refused MAV_CMD_MISSION_START: MAV_RESULT_FAILED (autopilot says: AUTO requires position)"
+    );
+
+    // Never STANDBY within the wait: NotReady, naming the state.
+    let mut u = Upload::new(
+        items(1),
+        UploadConfig {
+            boot_wait: Duration::from_secs(3),
+            ..c
+        },
+    );
+    u.start(0);
+    from_ap(&mut u, &hb(MavState::MAV_STATE_BOOT, false));
+    from_ap(&mut u, &req(0));
+    from_ap(&mut u, &ack(MavMissionResult::MAV_MISSION_ACCEPTED));
+    let e = loop {
+        if let Some(Outcome::Failed(e)) = outcome(&timer(&mut u)) {
+            break e;
+        }
+    };
+    assert!(
+        matches!(
+            e,
+            UploadError::NotReady {
+                status: Some(MavState::MAV_STATE_BOOT),
+                ..
+            }
+        ),
+        "{e}"
+    );
 }

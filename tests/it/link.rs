@@ -119,6 +119,7 @@ fn expected(plan: &PlanFile, vertical: Vertical, home_item: bool) -> Vec<Mission
         vertical,
         home_item,
         acceptance_radius: 2.0,
+        surface_depth: 0.1,
     };
     build(plan, &f, &opts).unwrap().items
 }
@@ -350,7 +351,7 @@ fn monitor_prints_the_vehicle_state() {
     for want in [
         "autopilot=alive",
         "armed=yes",
-        "mode=3",
+        "mode=AUTO",
         "lat=47.0001000",
         "lon=8.0002000",
         "depth=2.50",
@@ -365,13 +366,14 @@ fn monitor_prints_the_vehicle_state() {
         stdout.contains("event: autopilot found (system 1)"),
         "{stdout}"
     );
-    // Item 3 is the surface point of the first dive (home at 0): reported once.
-    assert_eq!(
-        stdout.matches("event: surfaced, dive 1 finished").count(),
-        1,
-        "{stdout}"
-    );
-    assert!(line.contains("dives_finished=1"), "{line}");
+    // Item 3 is the surface point of the first dive (home at 0), reported reached while the
+    // vehicle is at 2.5 m (as ArduSub does): that is not surfaced.
+    assert!(stdout.contains("event: ItemReached(3)"), "{stdout}");
+    assert!(!stdout.contains("surfaced"), "{stdout}");
+    assert!(line.contains("dives_finished=0"), "{line}");
+    // The vehicle's fixes come at 2.5 m: not usable, so no fix event and none counted.
+    assert!(line.contains("fixes=0"), "{line}");
+    assert!(!stdout.contains("GpsFix("), "{stdout}");
 }
 
 /// Our dialect is wire-compatible with pymavlink's common: same CRC extra for every shared id.
