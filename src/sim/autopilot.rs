@@ -18,7 +18,7 @@ use crate::link::codec::{Decoder, Encoder, Frame};
 use crate::link::dialect::*;
 
 use super::engine::Sim;
-use super::scenario::Scenario;
+use super::scenario::{AutopilotBehaviour, Scenario};
 use super::vehicle::{VehicleEvent, Vertical, Waypoint};
 
 /// ArduSub flight modes (custom_mode) we report.
@@ -56,6 +56,16 @@ pub struct AutopilotStats {
 #[derive(Debug)]
 pub struct Autopilot {
     sysid: u8,
+    /// ArduSub's strictness (see `AutopilotBehaviour`).
+    ardusub: bool,
+    legacy_requests: bool,
+    boot_time_us: u64,
+    position_after_us: u64,
+    armed: bool,
+    /// Vehicle waypoint k had z = 0: "keep the altitude it has when it becomes current".
+    keep_alt: Vec<bool>,
+    /// ArduSub at the end of its mission: holds the depth it has.
+    holding: bool,
     encoder: Encoder,
     decoder: Decoder,
     home_item: bool,
@@ -100,7 +110,15 @@ impl Autopilot {
         let mut rng = ChaCha8Rng::seed_from_u64(s.seed);
         rng.set_stream(4);
         let sim_us = |wall_s: f64| (wall_s * speedup * 1e6).round() as u64;
+        let a = &s.autopilot;
         Autopilot {
+            ardusub: a.behaviour == AutopilotBehaviour::Ardusub,
+            legacy_requests: a.legacy_requests,
+            boot_time_us: (a.boot_time * 1e6) as u64,
+            position_after_us: (a.position_after * 1e6) as u64,
+            armed: false,
+            keep_alt: Vec::new(),
+            holding: false,
             sysid: s.autopilot.system_id,
             encoder: Encoder::new(s.autopilot.system_id, 1),
             decoder: Decoder::new(),
@@ -202,7 +220,8 @@ impl Autopilot {
                 } else if c.count == 0 {
                     self.set_mission(Vec::new(), sim);
                     self.reply(t, ack(MavMissionResult::MAV_MISSION_ACCEPTED));
-                } else if c.count > MAX_ITEMS {
+                } else if c.count > MAX_ITEMS || (self.ardusub && self.booting(t)) {
+                    // ArduSub before it has booted: "Only 0 items are supported".
                     self.reply(t, ack(MavMissionResult::MAV_MISSION_NO_SPACE));
                 } else {
                     self.upload = Some(Upload {
@@ -268,6 +287,7 @@ impl Autopilot {
             MavMessage::COMMAND_LONG(c) if c.target_system == self.sysid => {
                 let result = match c.command {
                     MavCmd::MAV_CMD_MISSION_START => self.start(&c, sim),
+                    MavCmd::MAV_CMD_COMPONENT_ARM_DISARM => self.arm(c.param1 > 0.5, t),
                     _ => MavResult::MAV_RESULT_UNSUPPORTED,
                 };
                 self.reply(
@@ -294,15 +314,22 @@ impl Autopilot {
         };
         u.asked_us = t;
         let peer = u.peer;
-        self.reply(
-            t,
+        let m = if self.legacy_requests {
+            MavMessage::MISSION_REQUEST(MISSION_REQUEST_DATA {
+                seq: seq as u16,
+                target_system: peer.0,
+                target_component: peer.1,
+                mission_type: MavMissionType::MAV_MISSION_TYPE_MISSION,
+            })
+        } else {
             MavMessage::MISSION_REQUEST_INT(MISSION_REQUEST_INT_DATA {
                 seq: seq as u16,
                 target_system: peer.0,
                 target_component: peer.1,
                 mission_type: MavMissionType::MAV_MISSION_TYPE_MISSION,
-            }),
-        );
+            })
+        };
+        self.reply(t, m);
     }
 
     fn take_item(&mut self, it: MISSION_ITEM_INT_DATA, sim: &mut Sim) {
@@ -326,9 +353,10 @@ impl Autopilot {
                 .flatten()
                 .collect();
             let result = match self.to_waypoints(&items, sim) {
-                Ok((wps, seqs)) => {
+                Ok((wps, seqs, keep)) => {
                     self.items = items;
                     self.set_waypoints(wps, seqs, sim);
+                    self.keep_alt = keep;
                     self.stats.missions_accepted += 1;
                     MavMissionResult::MAV_MISSION_ACCEPTED
                 }
@@ -354,9 +382,10 @@ impl Autopilot {
         &self,
         items: &[MISSION_ITEM_INT_DATA],
         sim: &Sim,
-    ) -> Result<(Vec<Waypoint>, Vec<u16>), MavMissionResult> {
+    ) -> Result<(Vec<Waypoint>, Vec<u16>, Vec<bool>), MavMissionResult> {
         let mut wps = Vec::new();
         let mut seqs = Vec::new();
+        let mut keep = Vec::new();
         for (k, it) in items.iter().enumerate() {
             if k == 0 && self.home_item {
                 continue;
@@ -385,15 +414,19 @@ impl Autopilot {
             let (x, y) = sim.frame.to_local(LatLon::from_deg_e7(it.x, it.y));
             wps.push(Waypoint { x, y, z });
             seqs.push(it.seq);
+            // ArduSub's do_nav_wp: an altitude of exactly 0 means "use the current one".
+            keep.push(self.ardusub && it.z == 0.0);
         }
-        Ok((wps, seqs))
+        Ok((wps, seqs, keep))
     }
 
     fn set_waypoints(&mut self, wps: Vec<Waypoint>, seqs: Vec<u16>, sim: &mut Sim) {
         sim.vehicle.set_mission(wps);
         self.seq_of = seqs;
+        self.keep_alt = Vec::new();
         self.active = false;
         self.complete = false;
+        self.holding = false;
     }
 
     fn set_mission(&mut self, items: Vec<MISSION_ITEM_INT_DATA>, sim: &mut Sim) {
@@ -402,22 +435,76 @@ impl Autopilot {
         self.set_waypoints(Vec::new(), Vec::new(), sim);
     }
 
+    fn booting(&self, t: u64) -> bool {
+        t < self.boot_us + self.boot_time_us
+    }
+
+    fn arm(&mut self, arm: bool, t: u64) -> MavResult {
+        if arm && self.booting(t) {
+            self.status_text(t, "PreArm: waiting for the autopilot to boot");
+            return MavResult::MAV_RESULT_FAILED;
+        }
+        tracing::info!(arm, "arm/disarm");
+        self.armed = arm;
+        if !arm {
+            self.active = false;
+        }
+        MavResult::MAV_RESULT_ACCEPTED
+    }
+
+    fn status_text(&mut self, t: u64, text: &str) {
+        let mut b = [0u8; 50];
+        let n = text.len().min(50);
+        b[..n].copy_from_slice(&text.as_bytes()[..n]);
+        self.reply(
+            t,
+            MavMessage::STATUSTEXT(STATUSTEXT_DATA {
+                severity: MavSeverity::MAV_SEVERITY_WARNING,
+                text: mavlink_core::types::CharArray::new(b),
+                ..Default::default()
+            }),
+        );
+    }
+
     fn start(&mut self, c: &COMMAND_LONG_DATA, sim: &mut Sim) -> MavResult {
         if self.seq_of.is_empty() {
             return MavResult::MAV_RESULT_DENIED;
         }
-        if self.active {
+        let t = sim.t_us();
+        if self.ardusub && !self.armed {
+            // ArduSub takes MISSION_START only when armed.
+            self.status_text(t, "Arm: vehicle not armed");
+            return MavResult::MAV_RESULT_FAILED;
+        }
+        if self.ardusub && t < self.boot_us + self.position_after_us {
+            self.status_text(t, "AUTO requires position");
+            return MavResult::MAV_RESULT_FAILED;
+        }
+        if self.active && self.ardusub {
+            // A new mission while flying AUTO: ArduSub flies it from its first item.
+        } else if self.active {
             // A resend after a lost ACK: the mission is already running.
             return MavResult::MAV_RESULT_ACCEPTED;
         }
         let first = c.param1.max(0.0) as u16;
         let k = self.seq_of.iter().position(|&s| s >= first).unwrap_or(0);
         sim.vehicle.start(k);
+        self.holding = false;
+        self.keep_current_altitude(k, sim);
         self.active = true;
         self.complete = false;
         self.started_at_us.get_or_insert(sim.t_us());
         tracing::info!(seq = self.seq_of[k], "mission started");
         MavResult::MAV_RESULT_ACCEPTED
+    }
+
+    /// Waypoint k becomes current: with z = 0 it takes the vehicle's depth now (ArduSub).
+    fn keep_current_altitude(&mut self, k: usize, sim: &mut Sim) {
+        if self.keep_alt.get(k) == Some(&true) {
+            if let Some(wp) = sim.vehicle.mission.get_mut(k) {
+                wp.z = Vertical::Depth(sim.vehicle.depth);
+            }
+        }
     }
 
     fn reboot(&mut self, t: u64, sim: &mut Sim) {
@@ -426,6 +513,7 @@ impl Autopilot {
         self.stats.reboots += 1;
         self.set_mission(Vec::new(), sim);
         sim.vehicle.stop();
+        self.armed = false;
         self.outbox.clear();
         self.decoder.reset();
         self.down_until_us = Some(t + self.downtime_us);
@@ -450,19 +538,37 @@ impl Autopilot {
         }
         for e in events {
             match *e {
+                // ArduSub holding at the end of its mission: the hold point is not an item.
+                _ if self.holding => {}
                 VehicleEvent::Reached(k) => {
                     if let Some(&seq) = self.seq_of.get(k) {
                         msgs.push(MavMessage::MISSION_ITEM_REACHED(
                             MISSION_ITEM_REACHED_DATA { seq },
                         ));
                     }
+                    self.keep_current_altitude(k + 1, sim);
                 }
                 VehicleEvent::MissionComplete => {
                     self.active = false;
                     self.complete = true;
                     self.next_current_us = t;
+                    if self.ardusub {
+                        // ArduSub holds position and depth when its mission is done.
+                        self.holding = true;
+                        let v = &sim.vehicle;
+                        let hold = Waypoint {
+                            x: v.x,
+                            y: v.y,
+                            z: Vertical::Depth(v.depth),
+                        };
+                        sim.vehicle.set_mission(vec![hold]);
+                    }
                 }
             }
+        }
+        if self.holding {
+            // The vehicle drops a reached last item; keep it on the hold point.
+            sim.vehicle.current = Some(0);
         }
         // The receiver's own re-request timer, in case a request or item was lost.
         if let Some(u) = &mut self.upload {
@@ -488,7 +594,7 @@ impl Autopilot {
         }
         if t >= self.next_hb_us {
             self.next_hb_us = t + self.hb_period_us;
-            msgs.push(self.heartbeat());
+            msgs.push(self.heartbeat(t));
         }
         if t >= self.next_current_us {
             self.next_current_us = t + 1_000_000;

@@ -11,19 +11,25 @@ use crate::sim::engine::Sim;
 use super::{Autopilot, MODE_AUTO, MODE_MANUAL};
 
 impl Autopilot {
-    pub(super) fn heartbeat(&self) -> MavMessage {
+    pub(super) fn heartbeat(&self, t: u64) -> MavMessage {
         let mut mode = MavModeFlag::MAV_MODE_FLAG_CUSTOM_MODE_ENABLED
             | MavModeFlag::MAV_MODE_FLAG_STABILIZE_ENABLED;
         if self.active {
             mode |=
                 MavModeFlag::MAV_MODE_FLAG_SAFETY_ARMED | MavModeFlag::MAV_MODE_FLAG_AUTO_ENABLED;
         }
+        if self.armed {
+            mode |= MavModeFlag::MAV_MODE_FLAG_SAFETY_ARMED;
+        }
+        let auto = self.active || self.holding;
         MavMessage::HEARTBEAT(HEARTBEAT_DATA {
-            custom_mode: if self.active { MODE_AUTO } else { MODE_MANUAL },
+            custom_mode: if auto { MODE_AUTO } else { MODE_MANUAL },
             mavtype: MavType::MAV_TYPE_SUBMARINE,
             autopilot: MavAutopilot::MAV_AUTOPILOT_ARDUPILOTMEGA,
             base_mode: mode,
-            system_status: if self.active {
+            system_status: if self.ardusub && self.booting(t) {
+                MavState::MAV_STATE_BOOT
+            } else if self.active || self.armed {
                 MavState::MAV_STATE_ACTIVE
             } else {
                 MavState::MAV_STATE_STANDBY

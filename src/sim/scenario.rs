@@ -128,6 +128,24 @@ pub struct AutopilotSettings {
     pub gps_noise: f64,
     /// ArduPilot style: mission item 0 is home and is not flown; the mission starts at 1.
     pub home_item: bool,
+    /// `generic` (lenient: starts disarmed, z taken literally) or `ardusub` (as the real
+    /// ArduSub: NO_SPACE while booting, MISSION_START only when armed and after
+    /// `position_after`, z = 0 keeps the current altitude, holds depth at mission end).
+    pub behaviour: AutopilotBehaviour,
+    /// `ardusub`: seconds after boot in MAV_STATE_BOOT (uploads refused NO_SPACE, no arming).
+    pub boot_time: f64,
+    /// `ardusub`: seconds after boot until AUTO has a position (starts refused before).
+    pub position_after: f64,
+    /// Ask for items with the legacy MISSION_REQUEST (ArduSub does) instead of _INT.
+    pub legacy_requests: bool,
+}
+
+/// How the simulated autopilot behaves (`autopilot.behaviour`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum AutopilotBehaviour {
+    Generic,
+    Ardusub,
 }
 
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -228,6 +246,10 @@ impl Default for AutopilotSettings {
             position_rate: 4.0,
             gps_noise: 0.5,
             home_item: true,
+            behaviour: AutopilotBehaviour::Generic,
+            boot_time: 5.0,
+            position_after: 40.0,
+            legacy_requests: false,
         }
     }
 }
@@ -422,6 +444,8 @@ impl Scenario {
             "must be in (0, 50] per second",
         )?;
         non_negative(a.gps_noise, "autopilot.gps_noise")?;
+        non_negative(a.boot_time, "autopilot.boot_time")?;
+        non_negative(a.position_after, "autopilot.position_after")?;
         let f = &self.faults;
         fraction(f.drop_rate, "faults.drop_rate")?;
         fraction(f.corrupt_rate, "faults.corrupt_rate")?;

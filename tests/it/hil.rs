@@ -391,3 +391,91 @@ fn sigint_ends_a_run_cleanly_with_its_summary() {
     bathyplan::sim::truth::read_trajectory(&truth.join("trajectory.csv")).unwrap();
     bathyplan::grid::AscGrid::read(&truth.join("bed.asc")).unwrap();
 }
+
+/// The simulator's ArduSub behaviour (`autopilot.behaviour = "ardusub"`), as the real one
+/// was found to act (issue 14): while it boots an upload is refused NO_SPACE (retried), a
+/// start without arming is refused with its STATUSTEXT (exit 7); with `link.arm` the upload
+/// waits for STANDBY, arms and retries the start until the autopilot has a position. The
+/// surface point (at -link.surface_depth_m, never z = 0, which ArduSub would read as "keep
+/// the depth") brings the vehicle up, and `monitor` reports the dive finished only at the
+/// surface, with the GPS fix as witness.
+#[test]
+fn ardusub_like_autopilot_is_armed_started_and_seen_surfacing() {
+    let tmp = tempfile::tempdir().unwrap();
+    let dir = tmp.path();
+    let plan = dir.join("plan.json");
+    std::fs::write(&plan, r#"{"dives":[{"start":[10,25],"end":[50,25]}]}"#).unwrap();
+    let scenario = dir.join("s.toml");
+    std::fs::write(
+        &scenario,
+        "seed = 5\n[vehicle]\nstart = [0.0, 25.0]\n[autopilot]\nbehaviour = \"ardusub\"\n\
+         boot_time = 5.0\nposition_after = 40.0\nlegacy_requests = true\n",
+    )
+    .unwrap();
+    let sim = SimProcess::start(&[
+        "--scenario",
+        scenario.to_str().unwrap(),
+        "--speedup",
+        "15",
+        "--duration",
+        "900",
+    ]);
+    let _sonar = drain(&sim.ports[0]);
+    let _dvl = drain(&sim.ports[1]);
+    let link = format!("serial:{}:115200", sim.ports[2].display());
+    let plan_s = plan.to_str().unwrap();
+    let upload = |config: &Path| {
+        run(&[
+            "--config",
+            config.to_str().unwrap(),
+            "upload",
+            "--link",
+            &link,
+            "--plan",
+            plan_s,
+            "--origin",
+            "45.5,-73.6",
+            "--depth",
+            "2",
+            "--home-item",
+            "--verify",
+            "--start",
+        ])
+    };
+    let plain = dir.join("plain.toml");
+    std::fs::write(&plain, "[link]\nboot_wait_s = 30.0\n").unwrap();
+    let up = upload(&plain);
+    let err = String::from_utf8_lossy(&up.stderr);
+    assert_eq!(up.status.code(), Some(7), "{err}");
+    assert!(err.contains("not armed"), "{err}");
+    let arm = dir.join("arm.toml");
+    std::fs::write(&arm, "[link]\narm = true\nboot_wait_s = 60.0\n").unwrap();
+    let up = upload(&arm);
+    let out = String::from_utf8_lossy(&up.stdout);
+    assert!(
+        up.status.success(),
+        "{out}{}",
+        String::from_utf8_lossy(&up.stderr)
+    );
+    assert!(out.contains("verified, started"), "{out}");
+    let (text, seen, ok) = crate::common::run_until(
+        bathyplan().args(["monitor", "--link", &link, "--plan", plan_s]),
+        |t| t.contains("event: surfaced, dive 1 finished"),
+    );
+    assert!(ok && seen, "monitor saw: {text}");
+    let (before, after) = text.split_once("event: surfaced, dive 1 finished").unwrap();
+    assert!(before.contains("ItemReached(3)"), "{text}");
+    assert!(before.contains("mode AUTO"), "{text}");
+    // Reported with the depth at the surface and the fix that witnessed it.
+    let line = after.lines().next().unwrap();
+    let depth: f64 = line
+        .split("depth ")
+        .nth(1)
+        .and_then(|r| r.split(' ').next())
+        .and_then(|d| d.parse().ok())
+        .unwrap_or_else(|| panic!("{line}"));
+    assert!(depth < 0.3, "{line}");
+    assert!(line.contains("GPS fix"), "{line}");
+    let (ok, err) = sim.stop();
+    assert!(ok, "simulator did not stop cleanly: {err}");
+}
