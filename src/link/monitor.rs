@@ -489,7 +489,8 @@ mod tests {
             hold_us: 2_000_000,
         };
         // (trace of (t s, depth m), surfaced at t s or never)
-        let cases: [(&[(f64, f64)], Option<f64>); 4] = [
+        type Trace<'a> = &'a [(f64, f64)];
+        let cases: [(Trace, Option<f64>); 4] = [
             (&[(0.0, 2.85), (30.0, 2.86), (60.0, 2.86)], None),
             (
                 &[

@@ -52,6 +52,10 @@ pub struct AutopilotStats {
     pub reboots: u64,
 }
 
+/// A mission as flown: the vehicle's waypoints, the seq of each, and whether its z was 0
+/// ("keep the current altitude" on ArduSub).
+type Flown = (Vec<Waypoint>, Vec<u16>, Vec<bool>);
+
 /// The autopilot state machine.
 #[derive(Debug)]
 pub struct Autopilot {
@@ -382,7 +386,7 @@ impl Autopilot {
         &self,
         items: &[MISSION_ITEM_INT_DATA],
         sim: &Sim,
-    ) -> Result<(Vec<Waypoint>, Vec<u16>, Vec<bool>), MavMissionResult> {
+    ) -> Result<Flown, MavMissionResult> {
         let mut wps = Vec::new();
         let mut seqs = Vec::new();
         let mut keep = Vec::new();
