@@ -214,7 +214,7 @@ pub async fn run(
     // The link session.
     let (cmd, cmd_rx) = mpsc::channel::<SessionCommand>(64);
     let (ev_tx, mut events) = mpsc::channel::<SessionEvent>(256);
-    let (vs_tx, vehicle) = watch::channel(VehicleState::default());
+    let (vs_tx, mut vehicle) = watch::channel(VehicleState::default());
     let link_cfg = cfg.link.clone();
     let mut link_shutdown = shutdown.clone();
     let link_task = tokio::spawn(async move {
@@ -231,15 +231,14 @@ pub async fn run(
         upload_attempts: m.upload_attempts,
         upload_retry_ms: (m.upload_retry_s * 1000.0) as u64,
     });
-    let opts = MissionOptions {
-        vertical: if cfg.link.altitude_m > 0.0 {
+    let opts = MissionOptions::from_link(
+        &cfg.link,
+        if cfg.link.altitude_m > 0.0 {
             Vertical::Altitude(cfg.link.altitude_m)
         } else {
             Vertical::Depth(cfg.link.depth_m)
         },
-        home_item: cfg.link.home_item,
-        acceptance_radius: cfg.link.acceptance_radius_m,
-    };
+    );
     let (up_tx, mut up_rx) = mpsc::unbounded_channel::<(u32, Result<(), String>)>();
     let (chk_tx, mut chk_rx) = mpsc::unbounded_channel::<(u32, bool)>();
     // Operator approval answers: (the decision waiting for it, approved?).
@@ -247,6 +246,10 @@ pub async fn run(
     let mut awaiting_approval = false;
     let mut decided_at: Option<Instant> = None;
     let mut latencies: Vec<f64> = Vec::new();
+    // A rebooted autopilot may come back faster than the link notices it was gone: once the
+    // vehicle has reported our mission's item count, a different count means it lost it.
+    let mut total_seen = false;
+    let mut check_inflight = false;
     let mut mission_upload: Option<(u32, Mission)> = None;
     let mut wake: Option<tokio::time::Instant> = None;
     let mut last_snapshot: Option<SnapshotReport> = None;
@@ -414,11 +417,38 @@ pub async fn run(
                 evs.push(Event::Uploaded { upload, result });
             }
             Some((upload, holds_mission)) = chk_rx.recv() => {
+                check_inflight = false;
+                if !holds_mission {
+                    total_seen = false;
+                }
                 evs.push(Event::MissionCheck { upload, holds_mission });
             }
             _ = async { tokio::time::sleep_until(wake.expect("guarded")).await }, if wake.is_some() => {
                 wake = None;
                 evs.push(Event::Tick);
+            }
+            Ok(()) = vehicle.changed() => {
+                let v = vehicle.borrow_and_update().clone();
+                tracing::trace!(total = ?v.mission_total, phase = ?machine.phase(), seen = total_seen, "vehicle state");
+                if machine.phase() == Phase::Diving && !check_inflight {
+                    if let Some((upload, mission)) = &mission_upload {
+                        let expected = mission.items.len() as u16;
+                        if v.mission_total == Some(expected) {
+                            total_seen = true;
+                        } else if total_seen {
+                            tracing::warn!(reported = ?v.mission_total, expected, "the autopilot reports another mission; reading it back");
+                            check_inflight = true;
+                            let (tx, rx) = oneshot::channel();
+                            let _ = cmd.send(SessionCommand::ReadBack { reply: tx }).await;
+                            let chk_tx = chk_tx.clone();
+                            let (upload, n) = (*upload, mission.items.len());
+                            tokio::spawn(async move {
+                                let holds = matches!(rx.await, Ok(Ok(items)) if items.len() == n);
+                                let _ = chk_tx.send((upload, holds));
+                            });
+                        }
+                    }
+                }
             }
             _ = status_tick.tick() => {
                 let busy = shared.busy_since_us.load(std::sync::atomic::Ordering::Relaxed);
@@ -498,6 +528,7 @@ pub async fn run(
                                     })
                                     .await;
                                 mission_upload = Some((upload, mission));
+                                total_seen = false;
                                 let up_tx = up_tx.clone();
                                 tokio::spawn(async move {
                                     let r = match rx.await {
@@ -526,6 +557,7 @@ pub async fn run(
                         to_plan,
                         flown,
                     } => {
+                        decided_at = Some(Instant::now());
                         tracing::info!(
                             done,
                             to_plan,
@@ -542,6 +574,7 @@ pub async fn run(
                         });
                     }
                     Action::CheckMission { upload } => {
+                        check_inflight = true;
                         let expected = mission_upload.as_ref().map_or(0, |(_, m)| m.items.len());
                         let (tx, rx) = oneshot::channel();
                         let _ = cmd.send(SessionCommand::ReadBack { reply: tx }).await;

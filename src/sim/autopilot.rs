@@ -602,9 +602,8 @@ impl Autopilot {
         }
         if t >= self.next_current_us {
             self.next_current_us = t + 1_000_000;
-            if !self.items.is_empty() {
-                msgs.push(self.mission_current(sim));
-            }
+            // Like ArduPilot, also with no mission (total 0): a rebooted autopilot says so.
+            msgs.push(self.mission_current(sim));
         }
         if t >= self.next_pos_us {
             self.next_pos_us = t + self.pos_period_us;

@@ -21,9 +21,13 @@ impl Sim {
     fn start(dir: &Path, scenario: &str, extra: &[&str]) -> Sim {
         let ports = dir.join("ports.toml");
         let truth = dir.join("truth");
-        let scenario = Path::new(env!("CARGO_MANIFEST_DIR"))
-            .join("config/scenarios")
-            .join(scenario);
+        let scenario = if Path::new(scenario).is_absolute() {
+            PathBuf::from(scenario)
+        } else {
+            Path::new(env!("CARGO_MANIFEST_DIR"))
+                .join("config/scenarios")
+                .join(scenario)
+        };
         let mut child = bathyplan()
             .args(["sim", "--scenario"])
             .arg(&scenario)
@@ -139,9 +143,20 @@ struct Flown {
 
 fn fly(scenario: &str, policy: &str, budget: usize, initial: usize, sim_extra: &[&str]) -> Flown {
     let tmp = tempfile::tempdir().unwrap();
-    let dir = tmp.path();
+    fly_in(tmp.path(), scenario, policy, budget, initial, sim_extra, "")
+}
+
+fn fly_in(
+    dir: &Path,
+    scenario: &str,
+    policy: &str,
+    budget: usize,
+    initial: usize,
+    sim_extra: &[&str],
+    cfg_extra: &str,
+) -> Flown {
     let sim = Sim::start(dir, scenario, sim_extra);
-    let cfg = config(dir, policy, budget, initial, "");
+    let cfg = config(dir, policy, budget, initial, cfg_extra);
     let state = dir.join("state");
     let (ok, out, err) = run_bounded(
         bathyplan()
@@ -286,4 +301,68 @@ fn run_refuses_bad_setups_with_one_line_and_writes_nothing() {
         assert_eq!(err.trim().lines().count(), 1, "case {k}: one line: {err}");
         assert!(!state.exists(), "case {k}: the state directory was created");
     }
+}
+
+/// Faults: dropped and corrupted MAVLink frames both ways, corrupted sonar and DVL records,
+/// delayed replies, and the autopilot rebooting mid-dive (silent, then back without a
+/// mission): the daemon counts the drops, uploads what is left again and completes.
+#[test]
+fn daemon_completes_through_a_faulty_link_and_an_autopilot_reboot() {
+    let tmp = tempfile::tempdir().unwrap();
+    let dir = tmp.path();
+    let base = Path::new(env!("CARGO_MANIFEST_DIR")).join("config/scenarios/faulty-link.toml");
+    let mut text = std::fs::read_to_string(base).unwrap();
+    text = text.replace("[faults]", "[faults]\nreboot_at = 40.0\nreboot_downtime = 30.0");
+    let scenario = dir.join("faulty-reboot.toml");
+    std::fs::write(&scenario, text).unwrap();
+    let f = fly_in(dir, scenario.to_str().unwrap(), "replan", 3, 1, &[], "");
+    assert_eq!(f.mission["status"], "completed", "{}\n{}", f.mission, f.stderr);
+    assert_eq!(dives(&f.mission).len(), 3);
+    assert!(
+        f.mission["uploads"].as_u64().unwrap() >= 4,
+        "the interrupted batch was uploaded again: {}",
+        f.mission
+    );
+    println!(
+        "faulty link + reboot: {} uploads, map RMSE {:.2} m (flat {:.2} m)",
+        f.mission["uploads"], f.rmse, f.flat
+    );
+}
+
+/// The ArduSub-like autopilot (NO_SPACE while booting, start only when armed and after a
+/// position, z = 0 keeps the altitude) with `link.arm`, over a gridded `.asc` bed.
+#[test]
+fn daemon_flies_an_ardusub_like_autopilot_over_a_gridded_bed() {
+    let tmp = tempfile::tempdir().unwrap();
+    let dir = tmp.path();
+    // A gridded bed of our own: a tilted plane with a seeded bumpy relief, 6–12 m deep.
+    let grid = bathyplan::grid::Grid::new(0.0, 0.0, 100.0, 50.0, 1.0).unwrap();
+    let values = (0..grid.len())
+        .map(|k| {
+            let (x, y) = grid.centre_of(k);
+            Some(
+                8.0 + 0.03 * x
+                    + 0.8 * (x / 13.0).sin() * (y / 9.0).cos()
+                    + 0.5 * ((x + 2.0 * y) / 21.0).sin(),
+            )
+        })
+        .collect();
+    let bed = dir.join("bed.asc");
+    AscGrid { grid, values }.write(&bed).unwrap();
+    let f = fly_in(
+        dir,
+        "ardusub.toml",
+        "selective",
+        3,
+        2,
+        &["--lakebed", bed.to_str().unwrap()],
+        "arm = true\nautopilot = \"ardusub\"\n",
+    );
+    assert_eq!(f.mission["status"], "completed", "{}\n{}", f.mission, f.stderr);
+    assert_eq!(dives(&f.mission).len(), 3);
+    println!(
+        "ardusub over a gridded bed: map RMSE {:.2} m against the true bed (flat guess {:.2} m), latency {:?} s",
+        f.rmse, f.flat, f.mission["surfacing_to_accepted_s"]
+    );
+    assert!(f.rmse.is_finite() && f.rmse < 3.0, "RMSE {}", f.rmse);
 }
