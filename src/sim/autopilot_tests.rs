@@ -68,10 +68,14 @@ fn exchange(
         gcs.take(frames);
         let new: Vec<MavMessage> = gcs.got[before..].to_vec();
         for m in new {
-            if let MavMessage::MISSION_REQUEST_INT(r) = m {
-                let b = gcs.send(MavMessage::MISSION_ITEM_INT(items[r.seq as usize].clone()));
-                ap.receive(&b, sim);
-            }
+            // Legacy requests are answered with _INT items too, as our uploader does.
+            let seq = match m {
+                MavMessage::MISSION_REQUEST_INT(r) => r.seq,
+                MavMessage::MISSION_REQUEST(r) => r.seq,
+                _ => continue,
+            };
+            let b = gcs.send(MavMessage::MISSION_ITEM_INT(items[seq as usize].clone()));
+            ap.receive(&b, sim);
         }
     }
 }
@@ -337,4 +341,117 @@ fn a_reboot_mid_mission_goes_silent_and_forgets_the_mission() {
     assert_eq!(ap.stats.reboots, 1);
     assert!(ap.mission().is_empty());
     assert_eq!(sim.vehicle.current, None);
+}
+
+fn command(c: MavCmd, p1: f32) -> MavMessage {
+    MavMessage::COMMAND_LONG(COMMAND_LONG_DATA {
+        command: c,
+        param1: p1,
+        target_system: 1,
+        target_component: 1,
+        ..Default::default()
+    })
+}
+
+fn results(gcs: &Gcs, c: MavCmd) -> Vec<MavResult> {
+    gcs.got
+        .iter()
+        .filter_map(|m| match m {
+            MavMessage::COMMAND_ACK(a) if a.command == c => Some(a.result),
+            _ => None,
+        })
+        .collect()
+}
+
+fn texts(gcs: &Gcs) -> Vec<String> {
+    gcs.got
+        .iter()
+        .filter_map(|m| match m {
+            MavMessage::STATUSTEXT(t) => t.text.to_str().ok().map(str::to_string),
+            _ => None,
+        })
+        .collect()
+}
+
+/// `behaviour = "ardusub"`, as the real ArduSub was found to act: NO_SPACE while booting
+/// (MAV_STATE_BOOT), legacy requests, MISSION_START refused unarmed and before it has a
+/// position (with its STATUSTEXT), and a surface item at z = 0 keeps the depth (and the
+/// vehicle holds it at the end), while a small negative z surfaces.
+#[test]
+fn ardusub_behaviour_refuses_while_booting_needs_arming_and_a_position() {
+    use crate::sim::scenario::AutopilotBehaviour;
+    for (surface_z, want_surface) in [(0.0, false), (0.1, true)] {
+        let mut s = Scenario::default();
+        s.autopilot.behaviour = AutopilotBehaviour::Ardusub;
+        s.autopilot.boot_time = 2.0;
+        s.autopilot.position_after = 5.0;
+        s.autopilot.legacy_requests = true;
+        let (mut sim, mut ap) = world(&s);
+        let mut gcs = Gcs::new();
+        let items = vec![
+            item(&sim, 0, 0.0, 0.0, 0.0),
+            item(&sim, 1, 0.0, 0.0, 2.0),
+            item(&sim, 2, 20.0, 0.0, 2.0),
+            item(&sim, 3, 20.0, 0.0, surface_z),
+        ];
+        exchange(&mut sim, &mut ap, &mut gcs, &items, 10);
+        let b = gcs.send(count(&sim, items.len()));
+        ap.receive(&b, &mut sim);
+        exchange(&mut sim, &mut ap, &mut gcs, &items, 10);
+        assert_eq!(acks(&gcs), vec![MavMissionResult::MAV_MISSION_NO_SPACE]);
+        assert!(gcs.got.iter().any(|m| matches!(
+            m,
+            MavMessage::HEARTBEAT(h) if h.system_status == MavState::MAV_STATE_BOOT
+        )));
+        exchange(&mut sim, &mut ap, &mut gcs, &items, 200);
+        let b = gcs.send(count(&sim, items.len()));
+        ap.receive(&b, &mut sim);
+        exchange(&mut sim, &mut ap, &mut gcs, &items, 10);
+        assert_eq!(acks(&gcs)[1..], [MavMissionResult::MAV_MISSION_ACCEPTED]);
+        let legacy = gcs
+            .got
+            .iter()
+            .filter(|m| matches!(m, MavMessage::MISSION_REQUEST(_)))
+            .count();
+        assert!(
+            legacy == items.len()
+                && !gcs
+                    .got
+                    .iter()
+                    .any(|m| matches!(m, MavMessage::MISSION_REQUEST_INT(_)))
+        );
+        let start = MavCmd::MAV_CMD_MISSION_START;
+        let arm = MavCmd::MAV_CMD_COMPONENT_ARM_DISARM;
+        for m in [command(start, 0.0), command(arm, 1.0), command(start, 0.0)] {
+            let b = gcs.send(m);
+            ap.receive(&b, &mut sim);
+            exchange(&mut sim, &mut ap, &mut gcs, &items, 5);
+        }
+        assert_eq!(results(&gcs, arm), vec![MavResult::MAV_RESULT_ACCEPTED]);
+        assert_eq!(
+            results(&gcs, start),
+            vec![MavResult::MAV_RESULT_FAILED, MavResult::MAV_RESULT_FAILED]
+        );
+        assert_eq!(
+            texts(&gcs),
+            vec!["Arm: vehicle not armed", "AUTO requires position"]
+        );
+        // Past position_after (5 s after boot) the start is taken.
+        exchange(&mut sim, &mut ap, &mut gcs, &items, 300);
+        let b = gcs.send(command(start, 0.0));
+        ap.receive(&b, &mut sim);
+        exchange(&mut sim, &mut ap, &mut gcs, &items, 6000);
+        assert_eq!(results(&gcs, start)[2], MavResult::MAV_RESULT_ACCEPTED);
+        assert_eq!(reached(&gcs), vec![1, 2, 3]);
+        let depth = sim.vehicle.depth;
+        if want_surface {
+            assert!(depth <= 0.2, "z = -{surface_z}: surfaced, at {depth} m");
+        } else {
+            // ArduSub's z = 0: "keep the current altitude", and hold it after the mission.
+            assert!(
+                (depth - 2.0).abs() < 0.05,
+                "z = 0 kept the depth, at {depth} m"
+            );
+        }
+    }
 }
