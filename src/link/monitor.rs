@@ -260,7 +260,8 @@ impl Monitor {
                 let ll = LatLon::from_deg_e7(p.lat, p.lon);
                 s.lat = Some(ll.lat);
                 s.lon = Some(ll.lon);
-                s.depth = Some(-(p.relative_alt as f64) / 1000.0);
+                // (+ 0.0: at the surface say 0, not -0.)
+                s.depth = Some(-(p.relative_alt as f64) / 1000.0 + 0.0);
                 // 65535 means unknown.
                 s.heading = (p.hdg != u16::MAX).then(|| p.hdg as f64 / 100.0);
             }

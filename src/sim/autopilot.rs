@@ -1,4 +1,6 @@
-//! The simulated autopilot: an ArduSub-like MAVLink vehicle on the link's dialect and codec.
+//! The simulated autopilot: a MAVLink vehicle on the link's dialect and codec, lenient
+//! (`generic`) or as strict as the real ArduSub (`ardusub`: NO_SPACE while booting, start
+//! only armed and with a position, z = 0 keeps the altitude, legacy requests if asked).
 //! Heartbeat, the mission protocol as a receiver (upload and read-back), MISSION_START,
 //! MISSION_CURRENT, MISSION_ITEM_REACHED, GLOBAL_POSITION_INT and GPS at the surface, with
 //! fault injection (dropped and corrupted frames, delayed replies, a reboot mid-mission).
@@ -444,7 +446,7 @@ impl Autopilot {
     }
 
     fn arm(&mut self, arm: bool, t: u64) -> MavResult {
-        if arm && self.booting(t) {
+        if self.ardusub && arm && self.booting(t) {
             self.status_text(t, "PreArm: waiting for the autopilot to boot");
             return MavResult::MAV_RESULT_FAILED;
         }

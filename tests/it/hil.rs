@@ -400,7 +400,13 @@ fn sigint_ends_a_run_cleanly_with_its_summary() {
 /// the depth") brings the vehicle up, and `monitor` reports the dive finished only at the
 /// surface, with the GPS fix as witness.
 #[test]
-fn ardusub_like_autopilot_is_armed_started_and_seen_surfacing() {
+fn both_autopilot_behaviours_are_armed_started_and_seen_surfacing() {
+    for behaviour in ["generic", "ardusub"] {
+        fly_and_surface(behaviour);
+    }
+}
+
+fn fly_and_surface(behaviour: &str) {
     let tmp = tempfile::tempdir().unwrap();
     let dir = tmp.path();
     let plan = dir.join("plan.json");
@@ -408,8 +414,11 @@ fn ardusub_like_autopilot_is_armed_started_and_seen_surfacing() {
     let scenario = dir.join("s.toml");
     std::fs::write(
         &scenario,
-        "seed = 5\n[vehicle]\nstart = [0.0, 25.0]\n[autopilot]\nbehaviour = \"ardusub\"\n\
-         boot_time = 5.0\nposition_after = 40.0\nlegacy_requests = true\n",
+        format!(
+            "seed = 5\n[vehicle]\nstart = [0.0, 25.0]\n[autopilot]\nbehaviour = \"{behaviour}\"\n\
+             boot_time = 5.0\nposition_after = 40.0\nlegacy_requests = {}\n",
+            behaviour == "ardusub"
+        ),
     )
     .unwrap();
     let sim = SimProcess::start(&[
@@ -444,13 +453,22 @@ fn ardusub_like_autopilot_is_armed_started_and_seen_surfacing() {
     };
     let plain = dir.join("plain.toml");
     std::fs::write(&plain, "[link]\nboot_wait_s = 30.0\n").unwrap();
+    let t0 = std::time::Instant::now();
     let up = upload(&plain);
     let err = String::from_utf8_lossy(&up.stderr);
-    assert_eq!(up.status.code(), Some(7), "{err}");
-    assert!(err.contains("not armed"), "{err}");
+    if behaviour == "ardusub" {
+        // Started by hand it stays disarmed: refused, with the autopilot's reason.
+        assert_eq!(up.status.code(), Some(7), "{err}");
+        assert!(err.contains("not armed"), "{err}");
+    } else {
+        assert!(up.status.success(), "{err}");
+    }
+    let plain_s = t0.elapsed().as_secs_f64();
     let arm = dir.join("arm.toml");
     std::fs::write(&arm, "[link]\narm = true\nboot_wait_s = 60.0\n").unwrap();
+    let t0 = std::time::Instant::now();
     let up = upload(&arm);
+    let arm_s = t0.elapsed().as_secs_f64();
     let out = String::from_utf8_lossy(&up.stdout);
     assert!(
         up.status.success(),
@@ -476,6 +494,9 @@ fn ardusub_like_autopilot_is_armed_started_and_seen_surfacing() {
         .unwrap_or_else(|| panic!("{line}"));
     assert!(depth < 0.3, "{line}");
     assert!(line.contains("GPS fix"), "{line}");
+    eprintln!(
+        "HIL {behaviour}: upload without arming {plain_s:.1} s, with link.arm {arm_s:.1} s; {line}"
+    );
     let (ok, err) = sim.stop();
     assert!(ok, "simulator did not stop cleanly: {err}");
 }
