@@ -163,15 +163,10 @@ pub fn event_text(ev: &SessionEvent, s: &VehicleState) -> String {
                 None => "no GPS fix yet".into(),
             }
         ),
-        SessionEvent::Vehicle(MonitorEvent::ModeChanged(m)) => {
-            let name = s
-                .autopilot_type
-                .and_then(|(a, t)| crate::link::monitor::mode_name(a, t, *m));
-            match name {
-                Some(n) => format!("mode {n} ({m})"),
-                None => format!("mode {m}"),
-            }
-        }
+        SessionEvent::Vehicle(MonitorEvent::ModeChanged(m)) => match s.mode_name_of(*m) {
+            Some(n) => format!("mode {n} ({m})"),
+            None => format!("mode {m}"),
+        },
         SessionEvent::Vehicle(MonitorEvent::GpsFixGained(f)) => {
             format!("GPS fix gained {:.7},{:.7}", f.lat, f.lon)
         }

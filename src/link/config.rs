@@ -8,7 +8,7 @@ use serde::{Deserialize, Serialize};
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "lowercase")]
 pub enum AutopilotProfile {
-    /// ArduSub (ArduPilot): home at item 0 (set `home_item`), depth as negative relative
+    /// ArduSub (ArduPilot): home at item 0 (`home_item` must be on), depth as negative relative
     /// altitude (`MAV_FRAME_GLOBAL_RELATIVE_ALT_INT`) or altitude in the terrain frame; an
     /// altitude of exactly 0 means "keep the current one", so the surface point is a plain
     /// waypoint at −`surface_depth_m`; custom modes named as ArduSub's (MANUAL 19, AUTO 3, …).
@@ -180,6 +180,9 @@ impl LinkConfig {
         if !(self.acceptance_radius_m.is_finite() && self.acceptance_radius_m >= 0.0) {
             return Err("link.acceptance_radius_m: must be >= 0".into());
         }
+        if self.autopilot == AutopilotProfile::Ardusub && !self.home_item {
+            return Err("link.home_item: must be true with link.autopilot = \"ardusub\" (ArduPilot keeps home in item 0 and flies from item 1)".into());
+        }
         if self.component_id == 0 {
             return Err("link.component_id: must be 1..=255".into());
         }
@@ -240,6 +243,16 @@ mod tests {
             ..Default::default()
         };
         assert!(c.validate().unwrap_err().contains("link.surfaced_depth_m"));
+        let c = LinkConfig {
+            home_item: false,
+            ..Default::default()
+        };
+        assert!(c.validate().unwrap_err().contains("link.home_item"));
+        let generic = LinkConfig {
+            autopilot: AutopilotProfile::Generic,
+            ..c
+        };
+        assert_eq!(generic.validate(), Ok(()));
         assert_eq!(LinkConfig::default().validate(), Ok(()));
     }
 }

@@ -32,6 +32,8 @@ pub struct VehicleState {
     pub custom_mode: Option<u32>,
     /// Autopilot and vehicle type from the heartbeat (for mode names).
     pub autopilot_type: Option<(MavAutopilot, MavType)>,
+    /// Show modes by name where known (`link.autopilot = "ardusub"`), else as numbers.
+    pub mode_names: bool,
     pub system_status: Option<MavState>,
     pub mission_current: Option<u16>,
     pub mission_total: Option<u16>,
@@ -56,12 +58,17 @@ impl VehicleState {
     /// The mode as the autopilot's manual names it (ArduSub), else its number.
     pub fn mode_text(&self) -> Option<String> {
         let m = self.custom_mode?;
-        Some(
-            match self.autopilot_type.and_then(|(a, t)| mode_name(a, t, m)) {
-                Some(n) => n.to_string(),
-                None => m.to_string(),
-            },
-        )
+        Some(match self.mode_name_of(m) {
+            Some(n) => n.to_string(),
+            None => m.to_string(),
+        })
+    }
+
+    /// The name of custom mode `m` for this autopilot, if names are on and known.
+    pub fn mode_name_of(&self, m: u32) -> Option<&'static str> {
+        self.autopilot_type
+            .filter(|_| self.mode_names)
+            .and_then(|(a, t)| mode_name(a, t, m))
     }
 }
 
@@ -143,21 +150,25 @@ pub struct Monitor {
 impl Monitor {
     /// Watch messages from autopilot `system_id` (0: any).
     pub fn new(system_id: u8) -> Self {
-        Monitor {
+        let mut m = Monitor {
             system_id,
             ..Default::default()
-        }
+        };
+        m.state.mode_names = true;
+        m
     }
 
     /// Watch `[link]`'s autopilot with its surfacing rule.
     pub fn from_config(cfg: &super::LinkConfig) -> Self {
-        Monitor {
+        let mut m = Monitor {
             rule: SurfaceRule {
                 depth: cfg.surfaced_depth_m,
                 hold_us: super::machine::micros(cfg.surfaced_hold()),
             },
             ..Self::new(cfg.system_id)
-        }
+        };
+        m.state.mode_names = cfg.autopilot == super::config::AutopilotProfile::Ardusub;
+        m
     }
 
     pub fn with_rule(mut self, rule: SurfaceRule) -> Self {

@@ -95,6 +95,8 @@ pub struct SessionStats {
     pub important_backlog_max: usize,
     pub transfers: u64,
     pub approvals: u64,
+    /// Important events still queued when the session ended (the owner stopped reading).
+    pub important_undelivered: usize,
 }
 
 enum Reply {
@@ -440,6 +442,13 @@ pub async fn run_session(
     core.cancel_all(now());
     send_all(&mut io, &mut core.outbox, &mut core.stats).await;
     core.flush(&events);
+    core.stats.important_undelivered = core.important.len();
+    if core.stats.important_undelivered > 0 {
+        tracing::warn!(
+            n = core.stats.important_undelivered,
+            "session ended with events its owner did not take"
+        );
+    }
     (io, core.stats)
 }
 

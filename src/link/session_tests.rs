@@ -271,6 +271,12 @@ async fn a_slow_consumer_loses_telemetry_only_and_never_stalls_the_heartbeat() {
     let elapsed = t0.elapsed();
     h.stop.send(()).unwrap();
     let (_, stats) = h.task.await.unwrap();
+    eprintln!("slow consumer, 400 fixes + 9 important events in 20 s: {stats:?}");
+    assert_eq!(stats.important_undelivered, 0, "{stats:?}");
+    assert!(
+        stats.important_backlog_max > 2,
+        "the backlog was used: {stats:?}"
+    );
     let important: Vec<&SessionEvent> = got.iter().filter(|e| e.is_important()).collect();
     let reached_seqs: Vec<u16> = important
         .iter()
