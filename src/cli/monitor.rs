@@ -24,7 +24,8 @@ pub struct Args {
     /// Stop after N state lines.
     #[arg(long, value_name = "N")]
     pub count: Option<u64>,
-    /// The plan being flown (as uploaded), so reached items name the dive that ended.
+    /// The plan being flown (as uploaded), so a dive is reported finished once the vehicle is
+    /// back at the surface after its last item (link.surfaced_depth_m for link.surfaced_hold_s).
     #[arg(long, value_name = "PLAN.json")]
     pub plan: Option<std::path::PathBuf>,
     /// The plan was uploaded without a home item.

@@ -48,7 +48,8 @@ pub struct Args {
     /// Read the mission back and compare it before reporting success.
     #[arg(long)]
     pub verify: bool,
-    /// Start the mission (MAV_CMD_MISSION_START) once accepted.
+    /// Start the mission (MAV_CMD_MISSION_START) once accepted; with link.arm = true, first
+    /// wait for MAV_STATE_STANDBY and arm, and retry a refused start within link.boot_wait_s.
     #[arg(long)]
     pub start: bool,
     /// Give up when no autopilot heartbeat arrives within S seconds (default: link.heartbeat_wait_s).
