@@ -24,7 +24,8 @@ pub struct Args {
     /// Stop after N state lines.
     #[arg(long, value_name = "N")]
     pub count: Option<u64>,
-    /// The plan being flown (as uploaded), so reached items name the dive that ended.
+    /// The plan being flown (as uploaded), so a dive is reported finished once the vehicle is
+    /// back at the surface after its last item (link.surfaced_depth_m for link.surfaced_hold_s).
     #[arg(long, value_name = "PLAN.json")]
     pub plan: Option<std::path::PathBuf>,
     /// The plan was uploaded without a home item.
@@ -163,15 +164,10 @@ pub fn event_text(ev: &SessionEvent, s: &VehicleState) -> String {
                 None => "no GPS fix yet".into(),
             }
         ),
-        SessionEvent::Vehicle(MonitorEvent::ModeChanged(m)) => {
-            let name = s
-                .autopilot_type
-                .and_then(|(a, t)| crate::link::monitor::mode_name(a, t, *m));
-            match name {
-                Some(n) => format!("mode {n} ({m})"),
-                None => format!("mode {m}"),
-            }
-        }
+        SessionEvent::Vehicle(MonitorEvent::ModeChanged(m)) => match s.mode_name_of(*m) {
+            Some(n) => format!("mode {n} ({m})"),
+            None => format!("mode {m}"),
+        },
         SessionEvent::Vehicle(MonitorEvent::GpsFixGained(f)) => {
             format!("GPS fix gained {:.7},{:.7}", f.lat, f.lon)
         }
