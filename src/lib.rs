@@ -42,6 +42,9 @@
 //!   [`sim::sonar_model`] and [`sim::dvl_model`] (its own forward models), [`sim::s81`],
 //!   [`sim::engine`] (one simulated clock), [`sim::truth`], and the live shell
 //!   [`sim::run`] / [`sim::pty`] / [`sim::clock`].
+//! - [`experiment`]: the paper's §4.2 and §4.3 experiments run through the whole pipeline
+//!   (simulated sonar → reconstruction → map → plan, and an oracle arm).
+//! - [`report`]: figures (PNG heatmaps, tracks, line charts) and self-contained HTML reports.
 //! - [`config`]: the TOML configuration file, validated on load.
 //! - [`cli`]: one module per subcommand; `main.rs` only parses and dispatches.
 //!
@@ -62,6 +65,7 @@ pub mod cli;
 pub mod config;
 pub mod csvtext;
 pub mod error;
+pub mod experiment;
 pub mod geo;
 pub mod gp;
 pub mod grid;
@@ -70,6 +74,7 @@ pub mod link;
 pub mod nav;
 pub mod plan;
 pub mod points;
+pub mod report;
 pub mod sim;
 pub mod sonar;
 pub mod stream;

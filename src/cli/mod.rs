@@ -11,6 +11,7 @@ use crate::config::Config;
 
 pub mod decode;
 pub mod evaluate;
+pub mod experiment;
 pub mod map;
 pub mod monitor;
 pub mod plan;
@@ -63,6 +64,8 @@ pub enum Command {
     Monitor(monitor::Args),
     /// Simulated EcoMapper on pseudo-terminals (or offline recording of a plan).
     Sim(sim::Args),
+    /// Reproduce the paper's experiments (§4.2 dives, §4.3 replan) through the whole pipeline.
+    Experiment(experiment::Args),
 }
 
 /// Entry point for `main.rs`.
@@ -112,5 +115,6 @@ fn run(cli: Cli) -> anyhow::Result<()> {
         Command::Upload(a) => upload::run(a, &cfg),
         Command::Monitor(a) => monitor::run(a, &cfg),
         Command::Sim(a) => sim::run(a, &cfg),
+        Command::Experiment(a) => experiment::run(a, &cfg),
     }
 }

@@ -1,0 +1,261 @@
+//! §4.3 (`experiment replan`): a square area, `2·lines` pre-run crisscross dives (`lines`
+//! N–S, `lines` E–W, evenly spaced, each the square's side long) as the candidate set. Two of
+//! them — the N–S and E–W lines nearest the centre — are flown first (the map needs data to
+//! learn its hyperparameters from); then the budget is chosen from the other candidates:
+//!
+//! - `replan-k`: the budget is split into `k + 1` nearly equal parts; before each part the
+//!   whole remaining budget is planned from the current map and that part of it flown;
+//! - `selective`: plan the budget, then at every surfacing plan the remaining budget afresh and
+//!   adopt the fresh plan only when its predicted reduction (drop-off model, current map)
+//!   beats the kept plan's by more than `selective_threshold`.
+
+use crate::config::Config;
+use crate::grid::Grid;
+use crate::plan::{evaluate, plan, Dive, PlanConfig, PlanFile, PlanRequest};
+
+use super::flight::{plan_config, step_err, Flight};
+use super::metrics::{Metrics, Run};
+use super::model::{describe, Model};
+use super::world::World;
+use super::{DepthSource, ExperimentError, FinalRun, Outcome, Settings, Site};
+
+/// The largest square centred in the site's grid, on whole cells.
+pub fn square(grid: &Grid) -> Grid {
+    let n = grid.nx.min(grid.ny);
+    let i0 = (grid.nx - n) / 2;
+    let j0 = (grid.ny - n) / 2;
+    let x0 = grid.xmin + i0 as f64 * grid.res;
+    let y0 = grid.ymin + j0 as f64 * grid.res;
+    let side = n as f64 * grid.res;
+    Grid::new(x0, y0, x0 + side, y0 + side, grid.res).expect("a sub-square of a valid grid")
+}
+
+/// `lines` N–S then `lines` E–W dives across the square, line `k` at `(k + ½)/lines` of the
+/// side, flown northward and eastward.
+pub fn crisscross(sq: &Grid, lines: usize) -> Vec<Dive> {
+    let (x0, y0, x1, y1) = (sq.xmin, sq.ymin, sq.xmax(), sq.ymax());
+    let at = |lo: f64, hi: f64, k: usize| lo + (k as f64 + 0.5) * (hi - lo) / lines as f64;
+    let ns = (0..lines).map(|k| Dive::new([at(x0, x1, k), y0], [at(x0, x1, k), y1]));
+    let ew = (0..lines).map(|k| Dive::new([x0, at(y0, y1, k)], [x1, at(y0, y1, k)]));
+    ns.chain(ew).collect()
+}
+
+/// Re-planning policy.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Policy {
+    /// Re-plan this many times during the budget.
+    Cycles(usize),
+    /// Re-plan when a fresh plan predicts more than `threshold` more reduction.
+    Selective(f64),
+}
+
+impl Policy {
+    pub fn name(self) -> String {
+        match self {
+            Policy::Cycles(k) => format!("replan-{k}"),
+            Policy::Selective(_) => "selective".into(),
+        }
+    }
+}
+
+/// Sizes of `parts` nearly equal parts of `budget` (larger parts first).
+pub fn split(budget: usize, parts: usize) -> Vec<usize> {
+    let parts = parts.clamp(1, budget.max(1));
+    (0..parts)
+        .map(|k| budget / parts + usize::from(k < budget % parts))
+        .collect()
+}
+
+fn plan_from(
+    f: &Flight,
+    pc: &PlanConfig,
+    cands: &[Dive],
+    dives: usize,
+) -> Result<PlanFile, String> {
+    let mut req = PlanRequest::new(dives);
+    req.candidates = Some(cands.to_vec());
+    req.flown = f.flown.clone();
+    plan(f.map.map(), pc, &req).map_err(|e| e.to_string())
+}
+
+fn reduction(before: Option<f64>, after: Option<f64>) -> f64 {
+    before.unwrap_or(0.0) - after.unwrap_or(0.0)
+}
+
+/// Fly one policy from the base flight; returns the flight and how many re-plans it made.
+fn fly_policy(
+    policy: Policy,
+    base: &Flight,
+    world: &mut World<'_>,
+    source: DepthSource,
+    truth: &[Option<f64>],
+    pc: &PlanConfig,
+    cands: &[Dive],
+    budget: usize,
+) -> Result<(Flight, usize), ExperimentError> {
+    let seed = world.seed;
+    let err = |what: String| step_err(seed, source, what);
+    let mut f = base.clone();
+    let mut replans = 0;
+    match policy {
+        Policy::Cycles(k) => {
+            let mut left = budget;
+            for (i, part) in split(budget, k + 1).into_iter().enumerate() {
+                let p = plan_from(&f, pc, cands, left).map_err(err(format!(
+                    "{} plan {}",
+                    policy.name(),
+                    i + 1
+                )))?;
+                let n = part.min(p.dives.len());
+                f.fly(world, source, truth, &p.dives[..n])?;
+                left -= part;
+                replans += usize::from(i > 0);
+            }
+        }
+        Policy::Selective(threshold) => {
+            let mut kept = plan_from(&f, pc, cands, budget)
+                .map_err(err("selective: first plan".into()))?
+                .dives;
+            let mut left = budget;
+            while left > 0 && !kept.is_empty() {
+                let d = kept.remove(0);
+                f.fly(world, source, truth, &[d])?;
+                left -= 1;
+                if left == 0 || kept.is_empty() {
+                    break;
+                }
+                let fresh = plan_from(&f, pc, cands, left)
+                    .map_err(err(format!("selective: fresh plan with {left} left")))?;
+                let k = evaluate(f.map.map(), pc, &PlanFile::new(kept.clone()))
+                    .map_err(|e| err("selective: kept plan".into())(e.to_string()))?;
+                let fresh_r = reduction(
+                    fresh.predicted_variance_before,
+                    fresh.predicted_variance_after,
+                );
+                let kept_r = k.predicted_variance_before - k.predicted_variance_after;
+                if fresh_r > kept_r * (1.0 + threshold) {
+                    tracing::debug!(fresh_r, kept_r, left, "selective: re-planned");
+                    kept = fresh.dives;
+                    replans += 1;
+                }
+            }
+        }
+    }
+    Ok((f, replans))
+}
+
+pub fn run(site: &Site, cfg: &Config, settings: &Settings) -> Result<Outcome, ExperimentError> {
+    let sq = square(&site.grid);
+    let sq_site = Site {
+        name: site.name.clone(),
+        bed: site.bed.clone(),
+        grid: sq,
+    };
+    let truth = sq_site.truth();
+    let side = sq.xmax() - sq.xmin;
+    let pc = plan_config(cfg, settings, side);
+    let all = crisscross(&sq, settings.replan_lines);
+    let mid = (settings.replan_lines - 1) / 2;
+    let initial = vec![all[mid], all[settings.replan_lines + mid]];
+    let cands: Vec<Dive> = all
+        .iter()
+        .enumerate()
+        .filter(|(k, _)| *k != mid && *k != settings.replan_lines + mid)
+        .map(|(_, d)| *d)
+        .collect();
+    let budget = settings.replan_budget.min(cands.len());
+    let policies = [
+        Policy::Cycles(0),
+        Policy::Cycles(1),
+        Policy::Cycles(2),
+        Policy::Selective(settings.selective_threshold),
+    ];
+    let mut out = Outcome {
+        metrics: Metrics {
+            experiment: "replan",
+            lakebed: site.name.clone(),
+            runs: Vec::new(),
+            ablations: Vec::new(),
+        },
+        finals: Vec::new(),
+        notes: vec![format!(
+            "square {:.0}–{:.0} × {:.0}–{:.0} m; {} candidates of {side:.0} m; 2 flown first (the crossing lines nearest the centre), then {budget} chosen from the other {}",
+            sq.xmin,
+            sq.xmax(),
+            sq.ymin,
+            sq.ymax(),
+            all.len(),
+            cands.len()
+        )],
+    };
+    for seed in 1..=settings.seeds {
+        let mut world = World::new(&sq_site, cfg, settings, seed);
+        for &source in &settings.sources {
+            let init_pts: Vec<_> = initial
+                .iter()
+                .flat_map(|d| world.points(source, d).as_ref().clone())
+                .collect();
+            let model = Model::learn(&init_pts, sq, &cfg.map, seed, false)
+                .map_err(|e| step_err(seed, source, "learning hyperparameters")(e.to_string()))?;
+            let mut base = Flight::new(
+                model
+                    .map(sq, &cfg.map, false)
+                    .map_err(|e| step_err(seed, source, "map")(e.to_string()))?,
+            );
+            base.fly(&mut world, source, &truth, &initial)?;
+            let mut replans = Vec::new();
+            for policy in policies {
+                let (f, r) = fly_policy(
+                    policy, &base, &mut world, source, &truth, &pc, &cands, budget,
+                )?;
+                replans.push(format!("{} {r}", policy.name()));
+                out.metrics.runs.push(Run {
+                    seed,
+                    strategy: policy.name(),
+                    depth_source: source,
+                    dives: f.series,
+                });
+                out.finals.push(FinalRun {
+                    seed,
+                    strategy: policy.name(),
+                    depth_source: source,
+                    flown: f.flown,
+                    map: f.map.map().clone(),
+                });
+            }
+            out.notes.push(format!(
+                "seed {seed}, {}: {}; re-plans made: {}",
+                source.name(),
+                describe(&model.plain),
+                replans.join(", ")
+            ));
+        }
+    }
+    Ok(out)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn budgets_split_and_candidates_crisscross_the_square() {
+        assert_eq!(split(6, 1), vec![6]);
+        assert_eq!(split(6, 2), vec![3, 3]);
+        assert_eq!(split(6, 3), vec![2, 2, 2]);
+        assert_eq!(split(7, 3), vec![3, 2, 2]);
+        let g = Grid::new(0.0, 0.0, 100.0, 50.0, 1.0).unwrap();
+        let sq = square(&g);
+        assert_eq!((sq.xmin, sq.ymin, sq.nx, sq.ny), (25.0, 0.0, 50, 50));
+        let c = crisscross(&sq, 10);
+        assert_eq!(c.len(), 20);
+        assert!(c[..10]
+            .iter()
+            .all(|d| d.start[0] == d.end[0] && d.length() == 50.0));
+        assert!(c[10..]
+            .iter()
+            .all(|d| d.start[1] == d.end[1] && d.length() == 50.0));
+        assert_eq!(c[0].start[0], 27.5);
+        assert_eq!(c[19].start[1], 47.5);
+    }
+}
