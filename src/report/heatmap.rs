@@ -278,3 +278,66 @@ pub fn heatmap(
         range,
     })
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn decode(png_bytes: &[u8]) -> (u32, u32, Vec<u8>) {
+        let mut r = png::Decoder::new(std::io::Cursor::new(png_bytes))
+            .read_info()
+            .unwrap();
+        let mut buf = vec![0; r.output_buffer_size().unwrap()];
+        let info = r.next_frame(&mut buf).unwrap();
+        buf.truncate(info.buffer_size());
+        (info.width, info.height, buf)
+    }
+
+    #[test]
+    fn cells_are_drawn_north_up_in_their_palette_colour() {
+        // 2 × 2 cells: south-west 0, south-east 1, north-west 2, north-east 3.
+        let grid = Grid::new(0.0, 0.0, 2.0, 2.0, 1.0).unwrap();
+        let f = heatmap(&grid, &[0.0, 1.0, 2.0, 3.0], Palette::Magnitude, None).unwrap();
+        let (w, h, rgb) = decode(&f.png);
+        assert_eq!((w, h), (f.width, f.height));
+        assert_eq!(f.range, (0.0, 3.0));
+        let lay = layout(&grid, f.range).unwrap();
+        let top = lay.pad + (lay.bar_h - lay.map_h) / 2;
+        let at = |x: i32, y: i32| {
+            let k = ((y as u32 * w + x as u32) * 3) as usize;
+            RGBColor(rgb[k], rgb[k + 1], rgb[k + 2])
+        };
+        let c = lay.cell;
+        let mid = |i: i32, row: i32| at(lay.pad + i * c + c / 2, top + row * c + c / 2);
+        assert_eq!(mid(0, 1), Palette::Magnitude.at(0.0)); // bottom-left: south-west
+        assert_eq!(mid(1, 1), Palette::Magnitude.at(1.0 / 3.0));
+        assert_eq!(mid(0, 0), Palette::Magnitude.at(2.0 / 3.0)); // top-left: north-west
+        assert_eq!(mid(1, 0), Palette::Magnitude.at(1.0));
+        // The colour bar runs from the high colour at the top to the low at the bottom.
+        let bx = lay.bar_x + lay.bar_w / 2;
+        assert_eq!(
+            at(bx, lay.pad + 1),
+            Palette::Magnitude.at(1.0 - 1.0 / (lay.bar_h - 1) as f64)
+        );
+        assert_eq!(at(bx, lay.pad + lay.bar_h - 1), Palette::Magnitude.at(0.0));
+    }
+
+    #[test]
+    fn missing_values_are_grey_and_bad_input_is_an_error() {
+        let grid = Grid::new(0.0, 0.0, 2.0, 1.0, 1.0).unwrap();
+        let f = heatmap(&grid, &[1.0, f64::NAN], Palette::Depth, None).unwrap();
+        let (w, _, rgb) = decode(&f.png);
+        let lay = layout(&grid, f.range).unwrap();
+        let top = lay.pad + (lay.bar_h - lay.map_h) / 2;
+        let (x, y) = (lay.pad + lay.cell + lay.cell / 2, top + lay.cell / 2);
+        let k = ((y as u32 * w + x as u32) * 3) as usize;
+        assert_eq!(RGBColor(rgb[k], rgb[k + 1], rgb[k + 2]), NO_DATA);
+        assert!(heatmap(&grid, &[1.0], Palette::Depth, None).is_err());
+        assert!(heatmap(&grid, &[1.0, 2.0], Palette::Depth, Some((2.0, 1.0))).is_err());
+        // A diverging scale is symmetric about zero.
+        assert_eq!(
+            value_range(&[-1.0, 3.0], Palette::Diverging),
+            Some((-3.0, 3.0))
+        );
+    }
+}

@@ -2,6 +2,7 @@
 
 mod common;
 mod decode;
+mod experiment;
 mod hil;
 mod link;
 mod map;
