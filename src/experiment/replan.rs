@@ -82,6 +82,13 @@ fn reduction(before: Option<f64>, after: Option<f64>) -> f64 {
     before.unwrap_or(0.0) - after.unwrap_or(0.0)
 }
 
+/// What the policies choose from: the plan settings, the candidates and the budget.
+struct Choice<'a> {
+    pc: &'a PlanConfig,
+    cands: &'a [Dive],
+    budget: usize,
+}
+
 /// Fly one policy from the base flight; returns the flight and how many re-plans it made.
 fn fly_policy(
     policy: Policy,
@@ -89,10 +96,9 @@ fn fly_policy(
     world: &mut World<'_>,
     source: DepthSource,
     truth: &[Option<f64>],
-    pc: &PlanConfig,
-    cands: &[Dive],
-    budget: usize,
+    choice: &Choice<'_>,
 ) -> Result<(Flight, usize), ExperimentError> {
+    let Choice { pc, cands, budget } = *choice;
     let seed = world.seed;
     let err = |what: String| step_err(seed, source, what);
     let mut f = base.clone();
@@ -205,9 +211,12 @@ pub fn run(site: &Site, cfg: &Config, settings: &Settings) -> Result<Outcome, Ex
             base.fly(&mut world, source, &truth, &initial)?;
             let mut replans = Vec::new();
             for policy in policies {
-                let (f, r) = fly_policy(
-                    policy, &base, &mut world, source, &truth, &pc, &cands, budget,
-                )?;
+                let choice = Choice {
+                    pc: &pc,
+                    cands: &cands,
+                    budget,
+                };
+                let (f, r) = fly_policy(policy, &base, &mut world, source, &truth, &choice)?;
                 replans.push(format!("{} {r}", policy.name()));
                 out.metrics.runs.push(Run {
                     seed,

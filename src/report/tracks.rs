@@ -59,7 +59,7 @@ pub fn tracks(
         for d in dives {
             let (dx, dy) = (d.end[0] - d.start[0], d.end[1] - d.start[1]);
             let len = dx.hypot(dy);
-            if !(len > 0.0) {
+            if len.is_nan() || len <= 0.0 {
                 continue;
             }
             let (lx, ly) = (-dy / len, dx / len);
