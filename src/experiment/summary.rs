@@ -5,7 +5,7 @@
 use crate::report::chart::COLOURS;
 use crate::report::{self, heatmap, line_chart, Block, Figure, Palette, ReportError, Series};
 
-use super::metrics::{spread, Metrics};
+use super::metrics::{spread, DiveMetrics, Metrics, Run};
 use super::{DepthSource, Kind, Outcome, Settings, Site};
 
 /// A named output file.
@@ -95,6 +95,29 @@ fn findings(kind: Kind, m: &Metrics, sources: &[DepthSource]) -> Vec<String> {
             src.name(),
             rivals.join(" and ")
         ));
+        // Which strategy brought variance down soonest (mean over the run's dives and seeds).
+        let mut avg: Vec<(f64, String)> = m
+            .strategies()
+            .into_iter()
+            .filter(|s| s != "exhaustive")
+            .map(|s| {
+                let v: Vec<f64> = m
+                    .runs
+                    .iter()
+                    .filter(|r| r.strategy == s && r.depth_source == src)
+                    .flat_map(|r| r.dives.iter().map(|d| d.total_variance))
+                    .collect();
+                (spread(&v).0, s)
+            })
+            .filter(|(v, _)| v.is_finite())
+            .collect();
+        avg.sort_by(|a, b| a.0.total_cmp(&b.0));
+        let list: Vec<String> = avg.iter().map(|(v, s)| format!("`{s}` {v:.1}")).collect();
+        out.push(format!(
+            "{} arm: total variance averaged over the dives, lowest first: {} m⁴.",
+            src.name(),
+            list.join(", ")
+        ));
         if kind == Kind::Replan {
             let (w0, n) = wins(m, "replan-2", &["replan-0"], src, false);
             out.push(format!(
@@ -122,6 +145,29 @@ fn findings(kind: Kind, m: &Metrics, sources: &[DepthSource]) -> Vec<String> {
     out
 }
 
+/// One table row from the runs of one strategy (or ablation) and source, over seeds.
+fn row(source: DepthSource, label: String, runs: &[&Run]) -> Option<Vec<String>> {
+    let last: Vec<DiveMetrics> = runs
+        .iter()
+        .filter_map(|r| r.dives.last().copied())
+        .collect();
+    let first = last.first()?;
+    let tv: Vec<f64> = last.iter().map(|d| d.total_variance).collect();
+    let rm: Vec<f64> = last.iter().map(|d| d.rmse).collect();
+    let area: Vec<f64> = runs
+        .iter()
+        .map(|r| spread(&r.dives.iter().map(|d| d.total_variance).collect::<Vec<_>>()).0)
+        .collect();
+    Some(vec![
+        source.name().to_string(),
+        label,
+        first.n.to_string(),
+        fmt_spread(&tv, 1),
+        fmt_spread(&rm, 3),
+        fmt_spread(&area, 1),
+    ])
+}
+
 fn table(m: &Metrics, sources: &[DepthSource]) -> (Vec<String>, Vec<Vec<String>>) {
     let header = [
         "depth source",
@@ -129,50 +175,34 @@ fn table(m: &Metrics, sources: &[DepthSource]) -> (Vec<String>, Vec<Vec<String>>
         "dives",
         "final total variance (m⁴)",
         "final RMSE (m)",
+        "total variance averaged over the dives (m⁴)",
     ]
     .map(String::from)
     .to_vec();
     let mut rows = Vec::new();
     for &src in sources {
         for s in m.strategies() {
-            let f = m.finals(&s, src);
-            if f.is_empty() {
-                continue;
-            }
-            let tv: Vec<f64> = f.iter().map(|d| d.total_variance).collect();
-            let rm: Vec<f64> = f.iter().map(|d| d.rmse).collect();
-            rows.push(vec![
-                src.name().to_string(),
-                s.clone(),
-                f[0].n.to_string(),
-                fmt_spread(&tv, 1),
-                fmt_spread(&rm, 3),
-            ]);
+            let runs: Vec<&Run> = m
+                .runs
+                .iter()
+                .filter(|r| r.strategy == s && r.depth_source == src)
+                .collect();
+            rows.extend(row(src, s.clone(), &runs));
         }
-    }
-    if !m.ablations.is_empty() {
         let mut variants: Vec<String> = Vec::new();
-        for a in &m.ablations {
+        for a in m.ablations.iter().filter(|a| a.run.depth_source == src) {
             if !variants.contains(&a.variant) {
                 variants.push(a.variant.clone());
             }
         }
         for v in variants {
-            let f: Vec<_> = m
+            let runs: Vec<&Run> = m
                 .ablations
                 .iter()
-                .filter(|a| a.variant == v)
-                .filter_map(|a| a.run.dives.last().map(|d| (a.run.depth_source, *d)))
+                .filter(|a| a.variant == v && a.run.depth_source == src)
+                .map(|a| &a.run)
                 .collect();
-            let tv: Vec<f64> = f.iter().map(|d| d.1.total_variance).collect();
-            let rm: Vec<f64> = f.iter().map(|d| d.1.rmse).collect();
-            rows.push(vec![
-                f[0].0.name().to_string(),
-                format!("variance, {v}"),
-                f[0].1.n.to_string(),
-                fmt_spread(&tv, 1),
-                fmt_spread(&rm, 3),
-            ]);
+            rows.extend(row(src, format!("variance, {v}"), &runs));
         }
     }
     (header, rows)
@@ -224,7 +254,7 @@ pub fn files(
         &mut md,
         &mut blocks,
         format!(
-            "{} seed(s); computed in {seconds:.1} s. Table: mean over seeds [min–max].",
+            "{} seed(s); computed in {seconds:.1} s. Table: mean over seeds [min–max]; `dives` counts every dive of the run, the shared first ones included; the last column averages the total variance after each of them (lower: variance came down sooner).",
             settings.seeds
         ),
     );
