@@ -1,6 +1,7 @@
 //! Figures (PNG) and reports for the experiments and the demo: heatmaps of a grid with a
 //! colour bar ([`heatmap`]), dive tracks with their swaths over a map ([`tracks`]), line
-//! charts of per-dive series ([`chart`]), and a self-contained HTML page ([`html`]).
+//! charts of per-dive series ([`chart`]), a self-contained HTML page ([`html`]), and the
+//! standard figure set of one survey in one call ([`survey`], for the demo).
 //!
 //! Drawn with `plotters` on its in-memory bitmap backend and encoded with `png`: no system
 //! library, no font. The only text inside the images is numbers (tick and colour-bar
@@ -14,11 +15,13 @@ pub mod chart;
 pub mod glyphs;
 pub mod heatmap;
 pub mod html;
+pub mod survey;
 pub mod tracks;
 
 pub use chart::{line_chart, Series};
 pub use heatmap::{heatmap, Palette};
 pub use html::{html_page, Block};
+pub use survey::{survey_figures, DiveSeries, NamedFigure};
 pub use tracks::tracks;
 
 /// A drawn figure: PNG bytes, their size, and the value range of its colour scale or y axis
