@@ -254,3 +254,52 @@ fn bad_arguments_are_one_line_errors() {
         );
     }
 }
+
+#[test]
+fn replanning_policies_agree_where_they_must() {
+    let cfg = Config::default();
+    let tmp = tempfile::tempdir().unwrap();
+    let asc = bathyplan::grid::AscGrid::read(Path::new(&write_bed(tmp.path()))).unwrap();
+    let site = Site::from_asc("bed.asc", asc, 1.0).unwrap();
+    for threshold in [1e9, 0.0] {
+        let settings = Settings {
+            sources: vec![DepthSource::Oracle],
+            selective_threshold: threshold,
+            ..Settings::default()
+        };
+        let out = experiment::run(Kind::Replan, &site, &cfg, &settings).unwrap();
+        let run = |s: &str| {
+            out.finals
+                .iter()
+                .find(|f| f.strategy == s)
+                .unwrap_or_else(|| panic!("{s}"))
+        };
+        let (r0, r1, r2, sel) = (
+            run("replan-0"),
+            run("replan-1"),
+            run("replan-2"),
+            run("selective"),
+        );
+        // Two crossing lines, then six distinct candidates.
+        for f in [r0, r1, r2, sel] {
+            assert_eq!(f.flown.len(), 8, "{}", f.strategy);
+            for (i, a) in f.flown.iter().enumerate() {
+                assert!(
+                    f.flown[..i].iter().all(|b| b != a),
+                    "{} flew a dive twice",
+                    f.strategy
+                );
+            }
+        }
+        // Before their first re-plan every policy flies the same first plan.
+        assert_eq!(r1.flown[..5], r0.flown[..5]);
+        assert_eq!(r2.flown[..4], r0.flown[..4]);
+        if threshold > 1e6 {
+            // Never worth re-planning: selective keeps the first plan.
+            assert_eq!(sel.flown, r0.flown);
+        }
+        let m = &out.metrics;
+        let series = |s: &str| &m.runs.iter().find(|r| r.strategy == s).unwrap().dives;
+        assert_eq!(series("replan-1")[..5], series("replan-0")[..5]);
+    }
+}
