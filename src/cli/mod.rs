@@ -16,6 +16,7 @@ pub mod map;
 pub mod monitor;
 pub mod plan;
 pub mod recon;
+pub mod run;
 pub mod sim;
 pub mod upload;
 
@@ -66,6 +67,8 @@ pub enum Command {
     Sim(sim::Args),
     /// Reproduce the paper's experiments (§4.2 dives, §4.3 replan) through the whole pipeline.
     Experiment(experiment::Args),
+    /// The onboard daemon: map while diving, decide and re-plan at each surfacing, upload.
+    Run(run::Args),
 }
 
 /// Entry point for `main.rs`.
@@ -116,5 +119,6 @@ fn run(cli: Cli) -> anyhow::Result<()> {
         Command::Monitor(a) => monitor::run(a, &cfg),
         Command::Sim(a) => sim::run(a, &cfg),
         Command::Experiment(a) => experiment::run(a, &cfg),
+        Command::Run(a) => run::run(a, &cfg),
     }
 }

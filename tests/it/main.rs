@@ -1,11 +1,13 @@
 //! The one integration-test binary: CLI, reference comparisons, HIL over ptys, replay.
 
 mod common;
+mod daemon;
 mod decode;
 mod experiment;
 mod hil;
 mod link;
 mod map;
 mod plan;
+mod proto;
 mod recon;
 mod sim;
