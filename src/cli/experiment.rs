@@ -50,7 +50,8 @@ pub struct Args {
     /// Skip the ablations of `dives` (augmented kernel, exact objective, α).
     #[arg(long)]
     pub no_ablations: bool,
-    /// `selective` re-plans when a fresh plan predicts this fraction more reduction.
+    /// `selective` re-plans when a fresh plan predicts this fraction more reduction (default
+    /// `policy.selective_gain`).
     #[arg(long, value_name = "F")]
     pub threshold: Option<f64>,
 }
@@ -75,7 +76,7 @@ fn site(spec: &str, cfg: &Config) -> anyhow::Result<Site> {
     Site::from_asc(&name, asc, res).map_err(|m| anyhow!("{}: {m}", path.display()))
 }
 
-fn settings(args: &Args) -> anyhow::Result<Settings> {
+fn settings(args: &Args, cfg: &Config) -> anyhow::Result<Settings> {
     let mut s = Settings {
         seeds: args.seeds,
         ablations: !args.no_ablations,
@@ -101,9 +102,7 @@ fn settings(args: &Args) -> anyhow::Result<Settings> {
         .map(|t| t.trim().parse::<DepthSource>())
         .collect::<Result<_, _>>()
         .map_err(|m| anyhow!("--sources {}: {m}", args.sources))?;
-    if let Some(t) = args.threshold {
-        s.selective_threshold = t;
-    }
+    s.selective_threshold = args.threshold.unwrap_or(cfg.policy.selective_gain);
     s.validate().map_err(|m| anyhow!("{m}"))?;
     Ok(s)
 }
@@ -111,7 +110,7 @@ fn settings(args: &Args) -> anyhow::Result<Settings> {
 pub fn run(args: Args, cfg: &Config) -> anyhow::Result<()> {
     let t0 = Instant::now();
     let site = site(&args.lakebed, cfg)?;
-    let settings = settings(&args)?;
+    let settings = settings(&args, cfg)?;
     let kind = match args.which {
         Which::Dives => Kind::Dives,
         Which::Replan => Kind::Replan,

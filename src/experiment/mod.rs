@@ -121,7 +121,7 @@ impl Default for Settings {
             strategy_dives: 3,
             replan_budget: 6,
             replan_lines: 10,
-            selective_threshold: 0.1,
+            selective_threshold: 0.05,
             seeds: 1,
             sources: vec![DepthSource::Sonar, DepthSource::Oracle],
             ablations: true,

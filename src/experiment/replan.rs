@@ -3,15 +3,19 @@
 //! them — the N–S and E–W lines nearest the centre — are flown first (the map needs data to
 //! learn its hyperparameters from); then the budget is chosen from the other candidates:
 //!
-//! - `replan-k`: the budget is split into `k + 1` nearly equal parts; before each part the
-//!   whole remaining budget is planned from the current map and that part of it flown;
+//! - `replan-k`: plan the budget, then re-plan the remaining budget `k` times, evenly spread
+//!   (the daemon's `cycles` policy; `replan-0` is `preplanned`);
 //! - `selective`: plan the budget, then at every surfacing plan the remaining budget afresh and
 //!   adopt the fresh plan only when its predicted reduction (drop-off model, current map)
-//!   beats the kept plan's by more than `selective_threshold`.
+//!   beats the kept plan's by more than `selective_threshold` (the daemon's `selective`).
+//!
+//! The decisions are [`crate::policy`]'s, the daemon's own; unlike the daemon (`relearn`),
+//! hyperparameters stay fixed, so the policies are compared under one model.
 
 use crate::config::Config;
 use crate::grid::Grid;
 use crate::plan::{evaluate, plan, Dive, PlanConfig, PlanFile, PlanRequest};
+use crate::policy::{Choice as PolicyChoice, Figures, PolicyConfig, PolicyKind};
 
 use super::flight::{plan_config, step_err, Flight};
 use super::metrics::{Metrics, Run};
@@ -50,20 +54,36 @@ pub enum Policy {
 }
 
 impl Policy {
+    /// The `[policy]` settings that make the daemon's policy behave like this one.
+    pub fn config(self) -> PolicyConfig {
+        let base = PolicyConfig {
+            relearn: false,
+            ..PolicyConfig::default()
+        };
+        match self {
+            Policy::Cycles(0) => PolicyConfig {
+                kind: PolicyKind::Preplanned,
+                ..base
+            },
+            Policy::Cycles(k) => PolicyConfig {
+                kind: PolicyKind::Cycles,
+                cycles: k,
+                ..base
+            },
+            Policy::Selective(g) => PolicyConfig {
+                kind: PolicyKind::Selective,
+                selective_gain: g,
+                ..base
+            },
+        }
+    }
+
     pub fn name(self) -> String {
         match self {
             Policy::Cycles(k) => format!("replan-{k}"),
             Policy::Selective(_) => "selective".into(),
         }
     }
-}
-
-/// Sizes of `parts` nearly equal parts of `budget` (larger parts first).
-pub fn split(budget: usize, parts: usize) -> Vec<usize> {
-    let parts = parts.clamp(1, budget.max(1));
-    (0..parts)
-        .map(|k| budget / parts + usize::from(k < budget % parts))
-        .collect()
 }
 
 fn plan_from(
@@ -78,10 +98,6 @@ fn plan_from(
     plan(f.map.map(), pc, &req).map_err(|e| e.to_string())
 }
 
-fn reduction(before: Option<f64>, after: Option<f64>) -> f64 {
-    before.unwrap_or(0.0) - after.unwrap_or(0.0)
-}
-
 /// What the policies choose from: the plan settings, the candidates and the budget.
 struct Choice<'a> {
     pc: &'a PlanConfig,
@@ -89,7 +105,9 @@ struct Choice<'a> {
     budget: usize,
 }
 
-/// Fly one policy from the base flight; returns the flight and how many re-plans it made.
+/// Fly one policy from the base flight, its decisions taken by the daemon's
+/// [`crate::policy`] (decision points, keep or re-plan), with hyperparameters held fixed.
+/// Returns the flight and how many re-plans it made after the first plan.
 fn fly_policy(
     policy: Policy,
     base: &Flight,
@@ -101,51 +119,50 @@ fn fly_policy(
     let Choice { pc, cands, budget } = *choice;
     let seed = world.seed;
     let err = |what: String| step_err(seed, source, what);
+    let pcfg = policy.config();
     let mut f = base.clone();
+    let initial = f.flown.len();
+    let total = initial + budget;
+    let mut kept: Vec<Dive> = Vec::new();
+    let mut first = true;
     let mut replans = 0;
-    match policy {
-        Policy::Cycles(k) => {
-            let mut left = budget;
-            for (i, part) in split(budget, k + 1).into_iter().enumerate() {
-                let p = plan_from(&f, pc, cands, left).map_err(err(format!(
-                    "{} plan {}",
-                    policy.name(),
-                    i + 1
-                )))?;
-                let n = part.min(p.dives.len());
-                f.fly(world, source, truth, &p.dives[..n])?;
-                left -= part;
-                replans += usize::from(i > 0);
+    while f.flown.len() < total {
+        let done = f.flown.len();
+        if pcfg.is_decision_point(done, initial, total) {
+            let left = total - done;
+            let fresh = plan_from(&f, pc, cands, left).map_err(err(format!(
+                "{}: plan with {left} dives left",
+                policy.name()
+            )))?;
+            let kept_reduction = if kept.is_empty() {
+                None
+            } else {
+                let e = evaluate(f.map.map(), pc, &PlanFile::new(kept.clone()))
+                    .map_err(|e| err(format!("{}: kept plan", policy.name()))(e.to_string()))?;
+                Some(e.predicted_variance_before - e.predicted_variance_after)
+            };
+            let fig = Figures {
+                total_variance: f.map.total_variance(),
+                kept_reduction,
+                fresh_reduction: Some(
+                    fresh.predicted_variance_before.unwrap_or(0.0)
+                        - fresh.predicted_variance_after.unwrap_or(0.0),
+                ),
+                hyper_change: 0.0,
+            };
+            let d = pcfg.decide(first, &fig, true);
+            tracing::debug!(policy = %policy.name(), done, reason = %d.reason, "decision");
+            if d.choice == PolicyChoice::Replan {
+                replans += usize::from(!first);
+                kept = fresh.dives;
             }
+            first = false;
         }
-        Policy::Selective(threshold) => {
-            let mut kept = plan_from(&f, pc, cands, budget)
-                .map_err(err("selective: first plan".into()))?
-                .dives;
-            let mut left = budget;
-            while left > 0 && !kept.is_empty() {
-                let d = kept.remove(0);
-                f.fly(world, source, truth, &[d])?;
-                left -= 1;
-                if left == 0 || kept.is_empty() {
-                    break;
-                }
-                let fresh = plan_from(&f, pc, cands, left)
-                    .map_err(err(format!("selective: fresh plan with {left} left")))?;
-                let k = evaluate(f.map.map(), pc, &PlanFile::new(kept.clone()))
-                    .map_err(|e| err("selective: kept plan".into())(e.to_string()))?;
-                let fresh_r = reduction(
-                    fresh.predicted_variance_before,
-                    fresh.predicted_variance_after,
-                );
-                let kept_r = k.predicted_variance_before - k.predicted_variance_after;
-                if fresh_r > kept_r * (1.0 + threshold) {
-                    tracing::debug!(fresh_r, kept_r, left, "selective: re-planned");
-                    kept = fresh.dives;
-                    replans += 1;
-                }
-            }
+        if kept.is_empty() {
+            break; // fewer candidates than the budget
         }
+        let d = kept.remove(0);
+        f.fly(world, source, truth, &[d])?;
     }
     Ok((f, replans))
 }
@@ -249,10 +266,12 @@ mod tests {
 
     #[test]
     fn budgets_split_and_candidates_crisscross_the_square() {
-        assert_eq!(split(6, 1), vec![6]);
-        assert_eq!(split(6, 2), vec![3, 3]);
-        assert_eq!(split(6, 3), vec![2, 2, 2]);
-        assert_eq!(split(7, 3), vec![3, 2, 2]);
+        // Two lines first, then six: the daemon's policy re-plans after 3 (one cycle) or after
+        // 2 and 4 (two cycles) of the chosen dives, and never when preplanned.
+        assert_eq!(Policy::Cycles(1).config().cycle_points(2, 8), vec![5]);
+        assert_eq!(Policy::Cycles(2).config().cycle_points(2, 8), vec![4, 6]);
+        let pre = Policy::Cycles(0).config();
+        assert!((3..8).all(|d| !pre.is_decision_point(d, 2, 8)) && pre.is_decision_point(2, 2, 8));
         let g = Grid::new(0.0, 0.0, 100.0, 50.0, 1.0).unwrap();
         let sq = square(&g);
         assert_eq!((sq.xmin, sq.ymin, sq.nx, sq.ny), (25.0, 0.0, 50, 50));
