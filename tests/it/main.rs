@@ -3,6 +3,7 @@
 mod common;
 mod daemon;
 mod decode;
+mod experiment;
 mod hil;
 mod link;
 mod map;

@@ -1,0 +1,92 @@
+//! The sonar arm: a dive flown by the simulator's offline record mode, its `.81S` and PD0
+//! bytes decoded and reconstructed into depth points by [`crate::fusion::DepthStream`], the
+//! same streaming fusion `bathyplan recon --dvl` runs (DVL dead reckoning started from the
+//! first ping's position, DVL beams as cross-track anchors, shape-from-shading per ping).
+//!
+//! Each dive is recorded and reconstructed on its own (its own surfacing fix, its own beam
+//! pattern warm-up), so its points depend only on the seed and the dive: a dive several runs
+//! share is flown once.
+
+use crate::fusion::{merge_by_time, DepthStream, NavSource};
+use crate::lakebed::Lakebed;
+use crate::nav::DvlRecord;
+use crate::plan::{Dive, PlanFile};
+use crate::points::DepthPoint;
+use crate::sim::{self, Scenario};
+use crate::sonar::{Ping, ReconConfig};
+use crate::stream::{Decoder, DropCounts};
+
+/// What one dive's recording and reconstruction saw.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct DiveStats {
+    pub pings: usize,
+    pub dvl_records: usize,
+    pub points: usize,
+    pub sonar_drops: u64,
+    pub dvl_drops: u64,
+    /// Simulated seconds flown.
+    pub duration: f64,
+    pub completed: bool,
+}
+
+fn decode_all<D: Decoder>(mut dec: D, bytes: &[u8]) -> (Vec<D::Record>, DropCounts) {
+    dec.push(bytes);
+    let mut out = Vec::new();
+    while let Some(r) = dec.next_record() {
+        out.push(r);
+    }
+    dec.finish();
+    while let Some(r) = dec.next_record() {
+        out.push(r);
+    }
+    (out, dec.drops().clone())
+}
+
+/// Fly `dive` in `scenario` over `bed` and reconstruct its depth points.
+pub fn dive_points(
+    scenario: &Scenario,
+    bed: &Lakebed,
+    rc: &ReconConfig,
+    dive: &Dive,
+) -> (Vec<DepthPoint>, DiveStats) {
+    let plan = PlanFile::new(vec![*dive]);
+    // Generous: the transect at cruise speed three times over, plus diving and surfacing.
+    let limit = 3.0 * dive.length() / scenario.vehicle.speed + 600.0;
+    let rec = sim::record(scenario.clone(), bed.clone(), &plan, Some(limit));
+    let (mut pings, sd) = decode_all(crate::sonar::s81::S81Decoder::s81(), &rec.sonar);
+    let (ens, dd) = decode_all(crate::nav::pd0::Pd0Decoder::pd0(), &rec.dvl);
+    let mut dvl: Vec<DvlRecord> = ens.into_iter().map(|e| e.dvl).collect();
+    pings.sort_by_key(|p| p.t_us);
+    dvl.sort_by_key(|r| r.t_us);
+    let (n_pings, n_dvl) = (pings.len(), dvl.len());
+    let points = fuse(scenario, rc, pings, dvl);
+    let stats = DiveStats {
+        pings: n_pings,
+        dvl_records: n_dvl,
+        points: points.len(),
+        sonar_drops: sd.total_events(),
+        dvl_drops: dd.total_events(),
+        duration: rec.duration,
+        completed: rec.completed,
+    };
+    tracing::debug!(?stats, "dive reconstructed");
+    (points, stats)
+}
+
+/// Sonar + DVL fusion by the library's [`DepthStream`] (what `bathyplan recon --dvl` runs):
+/// dead reckoning from the first ping's position, DVL beams as cross-track anchors.
+fn fuse(
+    scenario: &Scenario,
+    rc: &ReconConfig,
+    pings: Vec<Ping>,
+    dvl: Vec<DvlRecord>,
+) -> Vec<DepthPoint> {
+    let frame = crate::geo::LocalFrame::new(scenario.origin());
+    let mut stream = DepthStream::new(rc.clone(), frame, NavSource::Dvl);
+    let mut out = Vec::new();
+    for input in merge_by_time(pings, dvl) {
+        stream.push(input, &mut out);
+    }
+    stream.finish(&mut out);
+    out
+}
