@@ -2,9 +2,10 @@
 //! its gradient in log-hyperparameters. `O(n³)`: for learning subsets and as the reference the
 //! local approximation is tested against.
 
-use nalgebra::{Cholesky, DMatrix, DVector, Dyn};
+use nalgebra::{Cholesky, DMatrix, Dyn};
 
 use super::data::{Input, TrainingSet};
+use super::dense;
 use super::hyper::Hyper;
 use super::kernel::SeArd;
 use super::GpError;
@@ -64,17 +65,90 @@ pub fn noisy_kernel_matrix(kern: &SeArd, data: &TrainingSet, noise_std: f64) -> 
     k
 }
 
-/// A GP conditioned on training data (all of it, no approximation).
+/// A GP conditioned on training data (all of it, no approximation). The factorisation,
+/// solves and inverse are the blocked ones of [`super::dense`].
 #[derive(Debug, Clone)]
 pub struct ExactGp {
     hyper: Hyper,
     kern: SeArd,
     data: TrainingSet,
     prior_mean: f64,
-    chol: Cholesky<f64, Dyn>,
+    /// Lower Cholesky factor of `K + Σn` (+ jitter), column-major `n × n`.
+    l: Vec<f64>,
     /// `(K + Σn)⁻¹ (y − m)`.
-    alpha: DVector<f64>,
+    alpha: Vec<f64>,
     jitter: f64,
+    threads: usize,
+}
+
+/// Factorise the column-major `n × n` matrix `a` in place, with escalating diagonal jitter
+/// (rebuilding it with `rebuild`) when it is numerically indefinite. Returns the jitter.
+fn factor_jittered(
+    a: &mut Vec<f64>,
+    n: usize,
+    threads: usize,
+    rebuild: impl Fn() -> Vec<f64>,
+) -> Result<f64, GpError> {
+    let trace: f64 = (0..n).map(|i| a[i * n + i]).sum();
+    if !trace.is_finite() || a.iter().any(|v| !v.is_finite()) {
+        return Err(GpError::NonFinite("kernel matrix"));
+    }
+    if dense::cholesky(a, n, threads) {
+        return Ok(0.0);
+    }
+    let scale = (trace / n.max(1) as f64).abs().max(f64::MIN_POSITIVE);
+    let mut jitter = 1e-10 * scale;
+    for _ in 0..7 {
+        *a = rebuild();
+        for i in 0..n {
+            a[i * n + i] += jitter;
+        }
+        if dense::cholesky(a, n, threads) {
+            tracing::debug!(jitter, "Cholesky needed jitter");
+            return Ok(jitter);
+        }
+        jitter *= 10.0;
+    }
+    Err(GpError::NotPositiveDefinite(jitter / 10.0))
+}
+
+/// `K + Σn` as a column-major buffer, filled in column blocks over `threads`.
+fn kernel_buffer(kern: &SeArd, data: &TrainingSet, noise_std: f64, threads: usize) -> Vec<f64> {
+    let n = data.len();
+    let mut k = vec![0.0; n * n];
+    let cols = 64;
+    let chunks: Vec<(usize, &mut [f64])> = k.chunks_mut(cols * n.max(1)).enumerate().collect();
+    let work = |(c, buf): (usize, &mut [f64])| {
+        for (jj, col) in buf.chunks_exact_mut(n).enumerate() {
+            let j = c * cols + jj;
+            // Lower triangle only: the factorisation reads nothing else.
+            for i in j..n {
+                col[i] = kern.k(&data.inputs[i], &data.inputs[j]);
+            }
+            col[j] += data.noise_var(j, noise_std);
+        }
+    };
+    spread(chunks, threads, work);
+    k
+}
+
+/// Run `f` on every item, the items dealt round-robin to up to `threads` scoped threads.
+fn spread<T: Send>(items: Vec<T>, threads: usize, f: impl Fn(T) + Sync) {
+    let t = threads.clamp(1, items.len().max(1));
+    if t == 1 {
+        items.into_iter().for_each(f);
+        return;
+    }
+    let mut per: Vec<Vec<T>> = (0..t).map(|_| Vec::new()).collect();
+    for (i, it) in items.into_iter().enumerate() {
+        per[i % t].push(it);
+    }
+    let f = &f;
+    std::thread::scope(|s| {
+        for v in per {
+            s.spawn(move || v.into_iter().for_each(f));
+        }
+    });
 }
 
 impl ExactGp {
@@ -90,23 +164,38 @@ impl ExactGp {
         data: &TrainingSet,
         prior_mean: f64,
     ) -> Result<Self, GpError> {
+        Self::fit_threads(hyper, data, prior_mean, dense::default_threads())
+    }
+
+    /// [`ExactGp::fit_with_mean`] on `threads` threads (the result does not depend on it).
+    pub fn fit_threads(
+        hyper: &Hyper,
+        data: &TrainingSet,
+        prior_mean: f64,
+        threads: usize,
+    ) -> Result<Self, GpError> {
         hyper.validate().map_err(GpError::Invalid)?;
         data.validate()?;
         if data.is_empty() {
             return Err(GpError::NoData);
         }
+        let threads = threads.max(1);
         let kern = SeArd::new(hyper);
-        let (chol, jitter) = cholesky_jittered(noisy_kernel_matrix(&kern, data, hyper.noise_std))?;
-        let r = DVector::from_iterator(data.len(), data.depths.iter().map(|d| d - prior_mean));
-        let alpha = chol.solve(&r);
+        let n = data.len();
+        let build = || kernel_buffer(&kern, data, hyper.noise_std, threads);
+        let mut l = build();
+        let jitter = factor_jittered(&mut l, n, threads, build)?;
+        let mut alpha: Vec<f64> = data.depths.iter().map(|d| d - prior_mean).collect();
+        cholesky_solve_vec(&l, n, &mut alpha);
         Ok(ExactGp {
             hyper: hyper.clone(),
             kern,
             data: data.clone(),
             prior_mean,
-            chol,
+            l,
             alpha,
             jitter,
+            threads,
         })
     }
 
@@ -126,25 +215,33 @@ impl ExactGp {
     /// Posterior mean and latent variance (no noise) at each query input.
     pub fn predict(&self, queries: &[Input]) -> (Vec<f64>, Vec<f64>) {
         let n = self.data.len();
-        let mut mean = Vec::with_capacity(queries.len());
-        let mut var = Vec::with_capacity(queries.len());
-        // Blocks of queries keep the cross-covariance matrix small.
-        for chunk in queries.chunks(256) {
-            let ks = DMatrix::from_fn(n, chunk.len(), |i, j| {
-                self.kern.k(&self.data.inputs[i], &chunk[j])
-            });
-            let mu = ks.tr_mul(&self.alpha);
-            let v = self
-                .chol
-                .l_dirty()
-                .solve_lower_triangular(&ks)
-                .expect("Cholesky factor has a non-zero diagonal");
-            for j in 0..chunk.len() {
-                mean.push(self.prior_mean + mu[j]);
-                let reduction: f64 = v.column(j).norm_squared();
-                var.push((self.kern.signal_var - reduction).max(0.0));
+        let mut mean = vec![0.0; queries.len()];
+        let mut var = vec![0.0; queries.len()];
+        // Blocks of queries keep the cross-covariance matrix small; each block is one
+        // multi-right-hand-side solve, blocks spread over the threads.
+        const CHUNK: usize = 256;
+        let items: Vec<_> = queries
+            .chunks(CHUNK)
+            .zip(mean.chunks_mut(CHUNK))
+            .zip(var.chunks_mut(CHUNK))
+            .collect();
+        spread(items, self.threads, |((q, m), v)| {
+            let mut ks = vec![0.0; n * q.len()];
+            for (col, qj) in ks.chunks_exact_mut(n).zip(q) {
+                for (c, p) in col.iter_mut().zip(&self.data.inputs) {
+                    *c = self.kern.k(p, qj);
+                }
             }
-        }
+            for (j, col) in ks.chunks_exact(n).enumerate() {
+                let mu: f64 = col.iter().zip(&self.alpha).map(|(a, b)| a * b).sum();
+                m[j] = self.prior_mean + mu;
+            }
+            dense::solve_lower(&self.l, n, &mut ks, 1);
+            for (j, col) in ks.chunks_exact(n).enumerate() {
+                let reduction: f64 = col.iter().map(|x| x * x).sum();
+                v[j] = (self.kern.signal_var - reduction).max(0.0);
+            }
+        });
         (mean, var)
     }
 
@@ -175,7 +272,7 @@ impl ExactGp {
             .zip(self.alpha.iter())
             .map(|(d, a)| (d - self.prior_mean) * a)
             .sum();
-        let logdet: f64 = self.chol.l_dirty().diagonal().iter().map(|v| v.ln()).sum();
+        let logdet: f64 = (0..n).map(|i| self.l[i * n + i].ln()).sum();
         -0.5 * fit - logdet - 0.5 * n as f64 * (2.0 * std::f64::consts::PI).ln()
     }
 
@@ -184,13 +281,17 @@ impl ExactGp {
     pub fn lml_gradient(&self) -> Vec<f64> {
         let n = self.data.len();
         let d = self.kern.dim();
-        let kinv = self.chol.inverse();
-        let mut g = vec![0.0; 2 + d];
-        let mut dls = vec![0.0; d];
+        // Lower triangle of K⁻¹, column-major.
+        let kinv = dense::inverse_from_cholesky(&self.l, n, self.threads);
         let sn2 = self.hyper.noise_std * self.hyper.noise_std;
-        for j in 0..n {
+        // Per column j, its share of the trace sum; columns spread over the threads.
+        let mut parts = vec![vec![0.0; 2 + d]; n];
+        let items: Vec<_> = parts.iter_mut().enumerate().collect();
+        spread(items, self.threads, |(j, g)| {
+            let mut dls = vec![0.0; d];
+            let col = &kinv[j * n..(j + 1) * n];
             for i in j..n {
-                let w = self.alpha[i] * self.alpha[j] - kinv[(i, j)];
+                let w = self.alpha[i] * self.alpha[j] - col[i];
                 let k = self.kern.k_and_log_ls_grad(
                     &self.data.inputs[i],
                     &self.data.inputs[j],
@@ -206,8 +307,36 @@ impl ExactGp {
                     g[1] += 0.5 * w * 2.0 * sn2 * self.data.noise_scale[i];
                 }
             }
+        });
+        // Summed in column order: the same for any thread count.
+        let mut g = vec![0.0; 2 + d];
+        for p in &parts {
+            for (a, b) in g.iter_mut().zip(p) {
+                *a += b;
+            }
         }
         g
+    }
+}
+
+/// `x ← (L Lᵀ)⁻¹ x` for the column-major lower factor `l`.
+fn cholesky_solve_vec(l: &[f64], n: usize, x: &mut [f64]) {
+    for i in 0..n {
+        let col = &l[i * n..(i + 1) * n];
+        let v = x[i] / col[i];
+        x[i] = v;
+        for (xr, lr) in x[i + 1..].iter_mut().zip(&col[i + 1..]) {
+            *xr -= lr * v;
+        }
+    }
+    for i in (0..n).rev() {
+        let col = &l[i * n..(i + 1) * n];
+        let s: f64 = col[i + 1..]
+            .iter()
+            .zip(&x[i + 1..])
+            .map(|(a, b)| a * b)
+            .sum();
+        x[i] = (x[i] - s) / col[i];
     }
 }
 

@@ -8,6 +8,7 @@
 pub mod bins;
 pub mod config;
 pub mod data;
+pub mod dense;
 pub mod exact;
 pub mod example;
 pub mod hyper;
