@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
-# Side-by-side benchmark: the whole `bathyplan map` process on 5,000 sonar-like points versus
-# scikit-learn's exact GP with the same fixed kernel, over the same 5,000-cell grid.
+# Side-by-side benchmark on 5,000 sonar-like points and the same 5,000-cell grid, fixed kernel:
+# the whole `bathyplan map` process (local approximation), `bathyplan map --exact`, and
+# scikit-learn's exact GP, each as a whole process on the same cores.
 # Usage: scripts/bench_map_vs_sklearn.sh   (PYTHON=... to choose the interpreter)
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -28,10 +29,15 @@ PYEOF
 cat > "$dir/hyper.json" <<'JSON'
 {"signal_std": 1.5, "noise_std": 0.05, "length_scales": [12.0, 6.7]}
 JSON
+run_map() {
+  target/release/bathyplan ${BATHYPLAN_MAP_ARGS:-} map --points "$dir/points.csv" --bounds 0,0,100,50 \
+    --resolution 1 --hyper "$dir/hyper.json" "$@" >/dev/null
+}
 t0=$(date +%s.%N)
-target/release/bathyplan ${BATHYPLAN_MAP_ARGS:-} map --points "$dir/points.csv" --bounds 0,0,100,50 --resolution 1 \
-  --hyper "$dir/hyper.json" --out "$dir/map.csv" >/dev/null
+run_map --out "$dir/map.csv"
 t1=$(date +%s.%N)
+run_map --exact --out "$dir/exact.csv"
+te=$(date +%s.%N)
 "$PY" - "$dir/points.csv" <<'PYEOF'
 import sys, numpy as np
 from sklearn.gaussian_process import GaussianProcessRegressor
@@ -46,12 +52,13 @@ mu, sd = gp.predict(Q, return_std=True)
 np.savetxt(sys.argv[1] + ".sk.csv", np.c_[Q, mu + y.mean(), sd ** 2], delimiter=",")
 PYEOF
 t2=$(date +%s.%N)
-"$PY" - "$dir/map.csv" "$dir/points.csv.sk.csv" <<'PYEOF'
+"$PY" - "$dir/map.csv" "$dir/exact.csv" "$dir/points.csv.sk.csv" <<'PYEOF'
 import sys, numpy as np
-a = np.loadtxt(sys.argv[1], delimiter=",", skiprows=1)
-b = np.loadtxt(sys.argv[2], delimiter=",")
-print(f"agreement: depth RMSE {np.sqrt(np.mean((a[:,2]-b[:,2])**2)):.4f} m, "
-      f"variance correlation {np.corrcoef(a[:,3], b[:,3])[0,1]:.4f}, "
-      f"total variance bathyplan {a[:,3].sum():.4f} vs sklearn {b[:,3].sum():.4f} m^4")
+b = np.loadtxt(sys.argv[3], delimiter=",")
+for name, path in (("map (local)", sys.argv[1]), ("map --exact", sys.argv[2])):
+    a = np.loadtxt(path, delimiter=",", skiprows=1)
+    print(f"{name} vs scikit-learn: depth RMSE {np.sqrt(np.mean((a[:,2]-b[:,2])**2)):.4f} m, "
+          f"variance correlation {np.corrcoef(a[:,3], b[:,3])[0,1]:.4f}, "
+          f"total variance {a[:,3].sum():.4f} vs {b[:,3].sum():.4f} m^4")
 PYEOF
-python3 -c "import sys; a,b,c=map(float,sys.argv[1:]); print(f'bathyplan map (whole process): {b-a:.3f} s; scikit-learn exact GP (whole process): {c-b:.3f} s; speed-up {(c-b)/(b-a):.0f}x')" "$t0" "$t1" "$t2"
+python3 -c "import sys; a,b,e,c=map(float,sys.argv[1:]); print(f'whole process: bathyplan map {b-a:.3f} s; bathyplan map --exact {e-b:.3f} s; scikit-learn exact GP {c-e:.3f} s (exact speed-up {(c-e)/(e-b):.2f}x)')" "$t0" "$t1" "$te" "$t2"

@@ -34,6 +34,18 @@ impl Bin {
         self.sum_depth2 += p.depth * p.depth;
     }
 
+    /// Add the points of another bin (the sums are exact, so merging fine bins into a coarse
+    /// one gives the coarse bin those points would have made).
+    pub fn merge(&mut self, o: &Bin) {
+        self.count += o.count;
+        self.model_noise_count += o.model_noise_count;
+        self.known_noise_sum += o.known_noise_sum;
+        self.sum_x += o.sum_x;
+        self.sum_y += o.sum_y;
+        self.sum_depth += o.sum_depth;
+        self.sum_depth2 += o.sum_depth2;
+    }
+
     pub fn centroid(&self) -> (f64, f64) {
         let c = self.count as f64;
         (self.sum_x / c, self.sum_y / c)
@@ -113,16 +125,41 @@ impl Bins {
         }
     }
 
+    /// Key of the bin holding `(x, y)`.
+    pub fn key(&self, x: f64, y: f64) -> (i64, i64) {
+        (
+            (x / self.size).floor() as i64,
+            (y / self.size).floor() as i64,
+        )
+    }
+
     /// Add one point (finite coordinates and depth assumed: callers validate).
     pub fn add(&mut self, p: &DepthPoint) {
-        let key = (
-            (p.x / self.size).floor() as i64,
-            (p.y / self.size).floor() as i64,
-        );
+        self.add_keyed(self.key(p.x, p.y), p);
+    }
+
+    /// Add one point to the bin `key` (the caller's key, e.g. a fine bin's key divided by a
+    /// coarsening factor, so fine and coarse bins always nest exactly).
+    pub fn add_keyed(&mut self, key: (i64, i64), p: &DepthPoint) {
         self.bins.entry(key).or_default().add(p);
         self.changed.insert(key);
         self.points += 1;
         self.depth_sum += p.depth;
+    }
+
+    /// Bins `factor` times larger on a side holding the same points: fine bin `(i, j)` goes
+    /// to `(⌊i/factor⌋, ⌊j/factor⌋)`. Every coarse bin is marked changed.
+    pub fn coarsened(&self, factor: i64) -> Bins {
+        assert!(factor >= 1, "coarsening factor must be at least 1");
+        let mut c = Bins::new(self.size * factor as f64);
+        for (&(i, j), b) in &self.bins {
+            let key = (i.div_euclid(factor), j.div_euclid(factor));
+            c.bins.entry(key).or_default().merge(b);
+        }
+        c.changed = c.bins.keys().copied().collect();
+        c.points = self.points;
+        c.depth_sum = self.depth_sum;
+        c
     }
 
     pub fn iter(&self) -> impl Iterator<Item = &Bin> {
@@ -216,5 +253,34 @@ mod tests {
         assert!(b.take_changed().is_empty());
         let bin = b.iter().nth(1).unwrap();
         assert!((bin.spread() - (2.0f64 / 3.0).sqrt()).abs() < 1e-12);
+    }
+
+    #[test]
+    fn coarsened_bins_equal_bins_made_at_the_coarse_size() {
+        let mut fine = Bins::new(0.5);
+        let mut direct = Bins::new(1.5);
+        for i in 0..200 {
+            let x = (i as f64 * 0.731) % 7.0 - 3.0;
+            let y = (i as f64 * 0.317) % 5.0 - 2.0;
+            let mut p = DepthPoint::new(x, y, 10.0 + 0.1 * x - 0.05 * y);
+            if i % 7 == 0 {
+                p.noise_var = Some(0.01 + 0.001 * i as f64);
+            }
+            let k = fine.key(x, y);
+            fine.add_keyed(k, &p);
+            direct.add_keyed((k.0.div_euclid(3), k.1.div_euclid(3)), &p);
+        }
+        let c = fine.coarsened(3);
+        assert!(c.len() < fine.len());
+        assert_eq!((c.len(), c.points(), c.size()), (direct.len(), 200, 1.5));
+        let (a, b) = (c.to_training(), direct.to_training());
+        for k in 0..a.len() {
+            assert!((a.inputs[k][0] - b.inputs[k][0]).abs() < 1e-12);
+            assert!((a.inputs[k][1] - b.inputs[k][1]).abs() < 1e-12);
+            assert!((a.depths[k] - b.depths[k]).abs() < 1e-12);
+            assert!((a.noise_scale[k] - b.noise_scale[k]).abs() < 1e-12);
+            assert!((a.noise_fixed[k] - b.noise_fixed[k]).abs() < 1e-12);
+        }
+        assert_eq!(c.clone().take_changed().len(), c.len());
     }
 }

@@ -8,8 +8,13 @@ use serde::{Deserialize, Serialize};
 pub struct MapConfig {
     /// Points per local neighbourhood (the `--neighbours` default).
     pub neighbours: usize,
-    /// Side of the square bins dense points are averaged into before mapping, metres.
+    /// Side of the finest square bins points are kept in, metres: the map's memory of the
+    /// data (re-binning for new hyperparameters starts from these).
     pub bin_size: f64,
+    /// Side of the bins the GP sees, in length scales (the smaller of ℓx, ℓy), rounded down
+    /// to a whole multiple of `bin_size` (at least one): binning error grows as (bin/ℓ)², and
+    /// larger bins let `neighbours` bins cover the whole neighbourhood.
+    pub bin_length_scales: f64,
     /// Largest side of the square tile of cells sharing one neighbourhood and factorisation,
     /// metres.
     pub tile_size: f64,
@@ -51,11 +56,12 @@ impl Default for MapConfig {
     fn default() -> Self {
         MapConfig {
             neighbours: 100,
-            bin_size: 1.0,
+            bin_size: 0.5,
+            bin_length_scales: 0.25,
             tile_size: 8.0,
             tile_length_scales: 1.0,
             radius: 2.5,
-            thinning: 0.3,
+            thinning: 0.15,
             threads: 0,
             resolution: 1.0,
             augmented: false,
@@ -89,6 +95,7 @@ impl MapConfig {
             ));
         }
         pos(self.bin_size, "bin_size")?;
+        pos(self.bin_length_scales, "bin_length_scales")?;
         pos(self.tile_size, "tile_size")?;
         pos(self.tile_length_scales, "tile_length_scales")?;
         pos(self.radius, "radius")?;

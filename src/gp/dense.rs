@@ -23,6 +23,13 @@ struct Ptr(*mut f64);
 unsafe impl Send for Ptr {}
 unsafe impl Sync for Ptr {}
 
+impl Ptr {
+    /// The pointer (a method, so closures capture the whole `Ptr`, which is `Send`).
+    fn get(self) -> *mut f64 {
+        self.0
+    }
+}
+
 /// `C[m×n] += alpha · op(A) · op(B)` with explicit (row, column) strides.
 ///
 /// # Safety
@@ -100,19 +107,18 @@ pub fn cholesky(a: &mut [f64], n: usize, threads: usize) -> bool {
         let nblk = (n - r0).div_ceil(NB);
         let p = Ptr(a.as_mut_ptr());
         for_blocks(nblk, threads, |b| {
-            let p = p;
             let j0 = r0 + b * NB;
             let jb = NB.min(n - j0);
             // SAFETY: reads columns k0..r0 (the finished panel), writes rows j0.. of columns
             // j0..j0+jb ≥ r0: disjoint from the reads and from every other block's writes.
             unsafe {
-                let base = p.0 as *const f64;
+                let base = p.get() as *const f64;
                 gemm(
                     (n - j0, kb, jb),
                     -1.0,
                     (base.add(k0 * n + j0), 1, n as isize),
                     (base.add(k0 * n + j0), n as isize, 1),
-                    (p.0.add(j0 * n + j0), 1, n as isize),
+                    (p.get().add(j0 * n + j0), 1, n as isize),
                 );
             }
         });
@@ -171,11 +177,10 @@ pub fn solve_lower(l: &[f64], n: usize, x: &mut [f64], threads: usize) {
     let cb = 128usize;
     let p = Ptr(x.as_mut_ptr());
     for_blocks(m.div_ceil(cb), threads, |b| {
-        let p = p;
         let c0 = b * cb;
         let mc = cb.min(m - c0);
         // SAFETY: block b owns columns c0..c0+mc of x; l is only read.
-        unsafe { trsm_lower(l.as_ptr(), n, n, p.0.add(c0 * n), n, mc) };
+        unsafe { trsm_lower(l.as_ptr(), n, n, p.get().add(c0 * n), n, mc) };
     });
 }
 
@@ -191,7 +196,6 @@ pub fn inverse_from_cholesky(l: &[f64], n: usize, threads: usize) -> Vec<f64> {
     }
     let py = Ptr(y.as_mut_ptr());
     for_blocks(nblk, threads, |b| {
-        let py = py;
         let j0 = b * NB;
         let jb = NB.min(n - j0);
         // SAFETY: block b owns columns j0..j0+jb of y; l is only read.
@@ -200,7 +204,7 @@ pub fn inverse_from_cholesky(l: &[f64], n: usize, threads: usize) -> Vec<f64> {
                 l.as_ptr().add(j0 * n + j0),
                 n,
                 n - j0,
-                py.0.add(j0 * n + j0),
+                py.get().add(j0 * n + j0),
                 n,
                 jb,
             )
@@ -211,7 +215,6 @@ pub fn inverse_from_cholesky(l: &[f64], n: usize, threads: usize) -> Vec<f64> {
     let pc = Ptr(c.as_mut_ptr());
     let y = &y;
     for_blocks(nblk, threads, |bj| {
-        let pc = pc;
         let j0 = bj * NB;
         let jb = NB.min(n - j0);
         for bi in bj..nblk {
@@ -224,7 +227,7 @@ pub fn inverse_from_cholesky(l: &[f64], n: usize, threads: usize) -> Vec<f64> {
                     1.0,
                     (y.as_ptr().add(i0 * n + i0), n as isize, 1),
                     (y.as_ptr().add(j0 * n + i0), 1, n as isize),
-                    (pc.0.add(j0 * n + i0), 1, n as isize),
+                    (pc.get().add(j0 * n + i0), 1, n as isize),
                 );
             }
         }

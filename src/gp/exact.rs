@@ -122,8 +122,8 @@ fn kernel_buffer(kern: &SeArd, data: &TrainingSet, noise_std: f64, threads: usiz
         for (jj, col) in buf.chunks_exact_mut(n).enumerate() {
             let j = c * cols + jj;
             // Lower triangle only: the factorisation reads nothing else.
-            for i in j..n {
-                col[i] = kern.k(&data.inputs[i], &data.inputs[j]);
+            for (c, p) in col[j..].iter_mut().zip(&data.inputs[j..]) {
+                *c = kern.k(p, &data.inputs[j]);
             }
             col[j] += data.noise_var(j, noise_std);
         }
@@ -179,9 +179,10 @@ impl ExactGp {
         if data.is_empty() {
             return Err(GpError::NoData);
         }
-        let threads = threads.max(1);
-        let kern = SeArd::new(hyper);
         let n = data.len();
+        // Small systems finish before threads would start.
+        let threads = if n < 256 { 1 } else { threads.max(1) };
+        let kern = SeArd::new(hyper);
         let build = || kernel_buffer(&kern, data, hyper.noise_std, threads);
         let mut l = build();
         let jitter = factor_jittered(&mut l, n, threads, build)?;
@@ -290,8 +291,8 @@ impl ExactGp {
         spread(items, self.threads, |(j, g)| {
             let mut dls = vec![0.0; d];
             let col = &kinv[j * n..(j + 1) * n];
-            for i in j..n {
-                let w = self.alpha[i] * self.alpha[j] - col[i];
+            for (i, kinv_ij) in col.iter().enumerate().skip(j) {
+                let w = self.alpha[i] * self.alpha[j] - kinv_ij;
                 let k = self.kern.k_and_log_ls_grad(
                     &self.data.inputs[i],
                     &self.data.inputs[j],

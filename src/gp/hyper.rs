@@ -18,7 +18,8 @@ pub struct Hyper {
     pub noise_std: f64,
     /// ℓ per input dimension, metres.
     pub length_scales: Vec<f64>,
-    /// The log marginal likelihood these were learned with, when known.
+    /// The exact log marginal likelihood of the points these were learned on (the learning
+    /// subsample), when known.
     #[serde(default)]
     pub log_marginal_likelihood: Option<f64>,
 }

@@ -14,6 +14,7 @@ use rand_distr::StandardNormal;
 
 use super::config::MapConfig;
 use super::data::TrainingSet;
+use super::dense;
 use super::exact::ExactGp;
 use super::hyper::Hyper;
 use super::GpError;
@@ -64,8 +65,9 @@ impl LearnOptions {
 }
 
 /// Learn hyperparameters for `data` (inputs of dimension `opts.length_scales.len()`).
-/// The result carries the objective's value as `log_marginal_likelihood` (the exact LML of
-/// the subsample when it has at most [`BLOCK`] points, else the block-composite LML).
+/// Above [`BLOCK`] points the block-composite optimum is polished on the exact likelihood.
+/// The result carries the exact log marginal likelihood of the subsample it was learned on
+/// as `log_marginal_likelihood` (the composite objective is only logged).
 pub fn learn(data: &TrainingSet, opts: &LearnOptions) -> Result<Hyper, GpError> {
     data.validate()?;
     if data.len() < 3 {
@@ -103,51 +105,78 @@ pub fn learn(data: &TrainingSet, opts: &LearnOptions) -> Result<Hyper, GpError> 
 
     let mut best: Option<(f64, Vec<f64>)> = None;
     for (s, th0) in starts.iter().enumerate() {
-        let u0: Vec<f64> = th0
-            .iter()
-            .zip(&bounds)
-            .map(|(&t, &(lo, hi))| to_unbounded(t, lo, hi))
-            .collect();
-        let f = |u: &[f64]| -> Option<(f64, Vec<f64>)> {
-            let th: Vec<f64> = u
-                .iter()
-                .zip(&bounds)
-                .map(|(&v, &(lo, hi))| lo + (hi - lo) * sigmoid(v))
-                .collect();
-            let (l, g) = objective.eval(&th)?;
-            // Chain rule through the sigmoid; minimise −LML.
-            let gu = u
-                .iter()
-                .zip(&bounds)
-                .zip(&g)
-                .map(|((&v, &(lo, hi)), &gt)| {
-                    let s = sigmoid(v);
-                    -gt * (hi - lo) * s * (1.0 - s)
-                })
-                .collect();
-            Some((-l, gu))
-        };
-        let Some((fu, u)) = lbfgs(f, u0, 60) else {
+        let Some((l, th)) = maximise(&objective, th0, &bounds, 60) else {
             tracing::debug!(start = s, "start failed to evaluate");
             continue;
         };
-        let th: Vec<f64> = u
-            .iter()
-            .zip(&bounds)
-            .map(|(&v, &(lo, hi))| lo + (hi - lo) * sigmoid(v))
-            .collect();
-        tracing::debug!(start = s, lml = -fu, ?th, "learning start done");
-        if best.as_ref().is_none_or(|(b, _)| -fu > *b) {
-            best = Some((-fu, th));
+        tracing::debug!(start = s, objective = l, ?th, "learning start done");
+        if best.as_ref().is_none_or(|(b, _)| l > *b) {
+            best = Some((l, th));
         }
     }
-    let (lml, th) = best.ok_or_else(|| {
+    let (composite, mut th) = best.ok_or_else(|| {
         GpError::Invalid("the likelihood could not be evaluated at any optimiser start".into())
     })?;
+    // The composite optimum is near, not at, the exact one: polish on the exact LML of the
+    // whole subsample (one factorisation of at most `learn_points` per step).
+    let exact = Objective {
+        blocks: vec![sub.clone()],
+        mean,
+        dim,
+    };
+    if objective.blocks.len() > 1 {
+        if let Some((l, t)) = maximise(&exact, &th, &bounds, POLISH_ITERATIONS) {
+            tracing::debug!(composite, exact = l, "polished on the exact likelihood");
+            th = t;
+        }
+    }
+    let lml = exact
+        .eval_value(&th)
+        .ok_or(GpError::NonFinite("log marginal likelihood"))?;
     let mut h = Hyper::from_log(&th);
     h.log_marginal_likelihood = Some(lml);
-    tracing::info!(?h, points = sub.len(), "learned hyperparameters");
+    tracing::info!(?h, points = sub.len(), composite, "learned hyperparameters");
     Ok(h)
+}
+
+/// Steps of the exact-likelihood polish after the composite optimisation.
+pub const POLISH_ITERATIONS: usize = 8;
+
+/// Maximise `obj` from `th0` (log coordinates) inside `bounds` by L-BFGS through a sigmoid
+/// map; the best value and point.
+fn maximise(
+    obj: &Objective,
+    th0: &[f64],
+    bounds: &[(f64, f64)],
+    iterations: usize,
+) -> Option<(f64, Vec<f64>)> {
+    let to_theta = |u: &[f64]| -> Vec<f64> {
+        u.iter()
+            .zip(bounds)
+            .map(|(&v, &(lo, hi))| lo + (hi - lo) * sigmoid(v))
+            .collect()
+    };
+    let u0: Vec<f64> = th0
+        .iter()
+        .zip(bounds)
+        .map(|(&t, &(lo, hi))| to_unbounded(t, lo, hi))
+        .collect();
+    let f = |u: &[f64]| -> Option<(f64, Vec<f64>)> {
+        let (l, g) = obj.eval(&to_theta(u))?;
+        // Chain rule through the sigmoid; minimise −LML.
+        let gu = u
+            .iter()
+            .zip(bounds)
+            .zip(&g)
+            .map(|((&v, &(lo, hi)), &gt)| {
+                let s = sigmoid(v);
+                -gt * (hi - lo) * s * (1.0 - s)
+            })
+            .collect();
+        Some((-l, gu))
+    };
+    let (fu, u) = lbfgs(f, u0, iterations)?;
+    Some((-fu, to_theta(&u)))
 }
 
 struct Objective {
@@ -161,16 +190,53 @@ impl Objective {
     /// cannot be factorised or gives a non-finite value.
     fn eval(&self, theta: &[f64]) -> Option<(f64, Vec<f64>)> {
         let h = Hyper::from_log(theta);
+        let threads = dense::default_threads();
+        let one = |b: &TrainingSet, t: usize| -> Option<(f64, Vec<f64>)> {
+            let gp = ExactGp::fit_threads(&h, b, self.mean, t).ok()?;
+            Some((gp.log_marginal_likelihood(), gp.lml_gradient()))
+        };
+        // One block: its factorisation is threaded. Several: the blocks are (small blocks
+        // gain nothing from threads inside), summed in block order either way.
+        let parts: Vec<Option<(f64, Vec<f64>)>> = if self.blocks.len() == 1 {
+            vec![one(&self.blocks[0], threads)]
+        } else {
+            let t = threads.min(self.blocks.len()).max(1);
+            let mut out: Vec<Option<(f64, Vec<f64>)>> = vec![None; self.blocks.len()];
+            let one = &one;
+            std::thread::scope(|s| {
+                let chunk = self.blocks.len().div_ceil(t);
+                for (bs, os) in self.blocks.chunks(chunk).zip(out.chunks_mut(chunk)) {
+                    s.spawn(move || {
+                        for (b, o) in bs.iter().zip(os.iter_mut()) {
+                            *o = one(b, 1);
+                        }
+                    });
+                }
+            });
+            out
+        };
         let mut l = 0.0;
         let mut g = vec![0.0; 2 + self.dim];
-        for b in &self.blocks {
-            let gp = ExactGp::fit_with_mean(&h, b, self.mean).ok()?;
-            l += gp.log_marginal_likelihood();
-            for (a, v) in g.iter_mut().zip(gp.lml_gradient()) {
+        for p in parts {
+            let (lb, gb) = p?;
+            l += lb;
+            for (a, v) in g.iter_mut().zip(gb) {
                 *a += v;
             }
         }
         (l.is_finite() && g.iter().all(|v| v.is_finite())).then_some((l, g))
+    }
+
+    /// The objective's value only (no gradient: one factorisation per block).
+    fn eval_value(&self, theta: &[f64]) -> Option<f64> {
+        let h = Hyper::from_log(theta);
+        let mut l = 0.0;
+        for b in &self.blocks {
+            l += ExactGp::fit_with_mean(&h, b, self.mean)
+                .ok()?
+                .log_marginal_likelihood();
+        }
+        l.is_finite().then_some(l)
     }
 }
 
@@ -372,15 +438,11 @@ mod tests {
         assert!(rel(h.length_scales[1], 4.0) < 0.25, "{h:?}");
         assert!(rel(h.signal_std, 1.5) < 0.3, "{h:?}");
         assert!(rel(h.noise_std, 0.1) < 0.3, "{h:?}");
-        // The learned optimum beats the truth on the objective it maximised.
-        let truth_lml = Objective {
-            blocks: spatial_blocks(&data, BLOCK),
-            mean: data.mean_depth(),
-            dim: 2,
-        }
-        .eval(&truth.to_log())
-        .unwrap()
-        .0;
+        // The recorded figure is the exact LML at the result, and the polished optimum beats
+        // the truth on it.
+        let exact_at = |h: &Hyper| ExactGp::fit(h, &data).unwrap().log_marginal_likelihood();
+        let truth_lml = exact_at(&truth);
+        assert!((h.log_marginal_likelihood.unwrap() - exact_at(&h)).abs() < 1e-9);
         assert!(h.log_marginal_likelihood.unwrap() >= truth_lml - 1e-6);
     }
 }

@@ -17,6 +17,10 @@ use super::hyper::Hyper;
 use super::kernel::SeArd;
 use super::GpError;
 
+/// When fewer than `k` observations lie within the radius, the search widens to this many
+/// times the radius (the map's reach for invalidation follows it).
+pub const WIDEN: f64 = 2.0;
+
 /// Per-query result, split so the prior mean can change without recomputation:
 /// `mean = prior_mean · w + a`, with `a = k*ᵀ K⁻¹ y` and `w = 1 − k*ᵀ K⁻¹ 1`.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -92,18 +96,35 @@ impl LocalGp {
     /// Indices of the neighbourhood of a tile centred at `(cx, cy)` whose cells lie within
     /// `half_diag` metres of the centre. With at most `k` observations in all, all of them.
     pub fn neighbourhood(&self, cx: f64, cy: f64, half_diag: f64) -> Vec<usize> {
+        self.neighbourhood_widened(cx, cy, half_diag).0
+    }
+
+    /// [`LocalGp::neighbourhood`], and whether the search had to widen beyond the radius
+    /// (then observations up to [`WIDEN`] × the radius away can change it).
+    pub fn neighbourhood_widened(&self, cx: f64, cy: f64, half_diag: f64) -> (Vec<usize>, bool) {
         let n = self.data.len();
         if self.total <= self.k {
-            return (0..n).collect();
+            return ((0..n).collect(), false);
         }
         let (lx, ly) = (self.hyper.length_scales[0], self.hyper.length_scales[1]);
         let q = [cx / lx, cy / ly];
         let r = self.radius + half_diag / lx.min(ly);
-        let found = self.tree.within_unsorted::<SquaredEuclidean>(&q, r * r);
+        let mut found = self.tree.within_unsorted::<SquaredEuclidean>(&q, r * r);
+        let widened = found.len() < self.k;
+        if widened {
+            // Sparse data: widen the search (to [`WIDEN`] × the radius) so the neighbourhood
+            // fills up with the nearest observations instead of stopping at the radius.
+            let wide = self
+                .tree
+                .within_unsorted::<SquaredEuclidean>(&q, (WIDEN * r).powi(2));
+            if wide.len() > found.len() {
+                found = wide;
+            }
+        }
         if found.len() <= self.k {
             let mut idx: Vec<usize> = found.iter().map(|f| f.item as usize).collect();
             idx.sort_unstable();
-            return idx;
+            return (idx, widened);
         }
         let mut quads: [Vec<(f64, usize)>; 4] = Default::default();
         if self.thin > 0.0 {
@@ -165,7 +186,7 @@ impl LocalGp {
             out.extend(skipped.iter().take(self.k - out.len()).map(|s| s.1));
         }
         out.sort_unstable();
-        out
+        (out, widened)
     }
 
     /// Dense data: keep every candidate within the tile's reach (`inner`, length-scale units)

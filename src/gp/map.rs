@@ -44,12 +44,16 @@ pub struct DepthMap {
     thin: f64,
     /// Worker threads for the per-tile solves (resolved: at least 1).
     threads: usize,
-    /// `(tile_size, tile_length_scales)` from the config, for [`DepthMap::set_hyper`].
-    tile_cfg: (f64, f64),
+    /// The settings the map was built with, for [`DepthMap::set_hyper`].
+    cfg: MapConfig,
     tile: usize,
     ntx: usize,
     nty: usize,
+    /// Every point, in bins of `bin_size`: re-binned when the length scales change.
+    fine: Bins,
+    /// The bins the GP sees: `factor` fine bins on a side, merged.
     bins: Bins,
+    factor: i64,
     /// Tiles that received points since the last refresh.
     touched: Vec<bool>,
     all_dirty: bool,
@@ -59,6 +63,9 @@ pub struct DepthMap {
     /// Per tile, the bins its last plain prediction used: a tile whose neighbourhood is the
     /// same bins, none of them changed, keeps its prediction (it would be recomputed equal).
     tile_bins: Vec<Vec<(i64, i64)>>,
+    /// Per tile, whether its last plain neighbourhood widened beyond the radius (so points
+    /// up to the wide reach can change it).
+    tile_wide: Vec<bool>,
     map: GridMap,
     dropped: u64,
 }
@@ -112,6 +119,7 @@ impl DepthMap {
             .chain(plain.iter().flat_map(|p| p.length_scales.iter()))
             .fold(f64::INFINITY, |a, &b| a.min(b));
         let side = cfg.tile_size.min(cfg.tile_length_scales * lmin);
+        let factor = ((cfg.bin_length_scales * lmin / cfg.bin_size).floor() as i64).max(1);
         let tile = ((side / grid.res).round() as usize).max(1);
         let (ntx, nty) = (grid.nx.div_ceil(tile), grid.ny.div_ceil(tile));
         let prior = CellPrediction {
@@ -130,17 +138,20 @@ impl DepthMap {
             radius: cfg.radius,
             thin: cfg.thinning,
             threads: cfg.resolved_threads(),
-            tile_cfg: (cfg.tile_size, cfg.tile_length_scales),
+            cfg: cfg.clone(),
             tile,
             ntx,
             nty,
-            bins: Bins::new(cfg.bin_size),
+            fine: Bins::new(cfg.bin_size),
+            bins: Bins::new(cfg.bin_size * factor as f64),
+            factor,
             touched: vec![false; ntx * nty],
             all_dirty: true,
             bins_at_refresh: 0,
             dropped: 0,
             first: vec![prior; grid.len()],
             tile_bins: vec![Vec::new(); ntx * nty],
+            tile_wide: vec![true; ntx * nty],
             second: if plain.is_some() {
                 vec![prior; grid.len()]
             } else {
@@ -174,8 +185,15 @@ impl DepthMap {
         bilinear(&self.grid, &self.map.depth, x, y)
     }
 
+    /// The bins the GP is computed from (sized by the length scale, see
+    /// `map.bin_length_scales`).
     pub fn bins(&self) -> &Bins {
         &self.bins
+    }
+
+    /// The finest bins (`map.bin_size`), which hold every point inserted.
+    pub fn fine_bins(&self) -> &Bins {
+        &self.fine
     }
 
     /// Points rejected so far because a coordinate, depth or noise variance was not finite
@@ -186,22 +204,9 @@ impl DepthMap {
 
     /// New hyperparameters (after re-learning): the whole map becomes dirty.
     pub fn set_hyper(&mut self, hyper: Hyper, plain: Option<Hyper>) -> Result<(), GpError> {
-        let mut m = Self::build(
-            self.grid,
-            hyper,
-            plain,
-            &MapConfig {
-                neighbours: self.neighbours,
-                radius: self.radius,
-                thinning: self.thin,
-                threads: self.threads,
-                bin_size: self.bins.size(),
-                tile_size: self.tile_cfg.0,
-                tile_length_scales: self.tile_cfg.1,
-                ..MapConfig::default()
-            },
-        )?;
-        m.bins = std::mem::replace(&mut self.bins, Bins::new(1.0));
+        let mut m = Self::build(self.grid, hyper, plain, &self.cfg)?;
+        m.fine = std::mem::replace(&mut self.fine, Bins::new(1.0));
+        m.bins = m.fine.coarsened(m.factor);
         m.dropped = self.dropped;
         *self = m;
         Ok(())
@@ -211,7 +216,7 @@ impl DepthMap {
     /// non-finite points are dropped, counted and logged.
     pub fn insert(&mut self, points: &[DepthPoint]) -> usize {
         let tile_m = self.tile as f64 * self.grid.res;
-        let (mx, my) = self.influence_m();
+        let (mx, my) = self.influence_m(true);
         let margin = mx.max(my);
         let mut accepted = 0;
         for p in points {
@@ -223,7 +228,10 @@ impl DepthMap {
                 self.dropped += 1;
                 continue;
             }
-            self.bins.add(p);
+            let (i, j) = self.fine.key(p.x, p.y);
+            self.fine.add_keyed((i, j), p);
+            let f = self.factor;
+            self.bins.add_keyed((i.div_euclid(f), j.div_euclid(f)), p);
             accepted += 1;
             let fx = (p.x - self.grid.xmin) / tile_m;
             let fy = (p.y - self.grid.ymin) / tile_m;
@@ -246,12 +254,14 @@ impl DepthMap {
     }
 
     /// Neighbourhood reach in metres along x and y: a tile's candidates lie within `radius`
-    /// length scales (plus its half-diagonal) of its centre, in length-scale units.
-    fn influence_m(&self) -> (f64, f64) {
+    /// length scales (plus its half-diagonal) of its centre, in length-scale units, or
+    /// [`WIDEN`](super::local::WIDEN) times that when its neighbourhood had to widen.
+    fn influence_m(&self, wide: bool) -> (f64, f64) {
+        let widen = if wide { super::local::WIDEN } else { 1.0 };
         let half_diag = self.tile as f64 * self.grid.res * std::f64::consts::FRAC_1_SQRT_2;
         let reach = |h: &Hyper| {
             let (lx, ly) = (h.length_scales[0], h.length_scales[1]);
-            let r = self.radius + half_diag / lx.min(ly);
+            let r = widen * (self.radius + half_diag / lx.min(ly));
             (r * lx + half_diag, r * ly + half_diag)
         };
         let (mut rx, mut ry) = reach(&self.hyper);
@@ -328,11 +338,26 @@ impl DepthMap {
             || self.bins.len() <= self.neighbours
             || self.bins_at_refresh <= self.neighbours;
         let tile_m = self.tile as f64 * self.grid.res;
-        let (rx, ry) = self.influence_m();
-        let reach = ((rx / tile_m).ceil() as usize, (ry / tile_m).ceil() as usize);
+        let tiles_of =
+            |(rx, ry): (f64, f64)| ((rx / tile_m).ceil() as usize, (ry / tile_m).ceil() as usize);
+        let (rx, ry) = self.influence_m(true);
+        let reach = tiles_of(self.influence_m(false));
+        let wide_reach = tiles_of((rx, ry));
         let prior_mean = self.bins.mean_depth();
         let first_hyper = self.plain.clone().unwrap_or_else(|| self.hyper.clone());
-        let dirty = self.dirty_tiles(reach, all);
+        // A tile is dirty when new points lie within its reach: the plain one, or the wide
+        // one for tiles whose neighbourhood widened (and for augmented maps throughout).
+        let dirty = if self.plain.is_some() {
+            self.dirty_tiles(wide_reach, all)
+        } else {
+            let near = self.dirty_tiles(reach, all);
+            let far = self.dirty_tiles(wide_reach, all);
+            near.iter()
+                .zip(&far)
+                .zip(&self.tile_wide)
+                .map(|((&n, &f), &w)| n || (w && f))
+                .collect()
+        };
         // Plain maps need only the bins within reach of the dirty tiles (refresh cost follows
         // the dirty area, not the whole survey); the augmented second pass takes them all.
         let (training, keys) = match (&self.plain, self.dirty_box(&dirty, rx, ry)) {
@@ -360,7 +385,7 @@ impl DepthMap {
             for p in aug.inputs.iter_mut() {
                 p[2] = bilinear(&self.grid, &zc, p[0], p[1]);
             }
-            let dirty2 = self.dirty_tiles((2 * reach.0 + 1, 2 * reach.1 + 1), all);
+            let dirty2 = self.dirty_tiles((2 * wide_reach.0 + 1, 2 * wide_reach.1 + 1), all);
             let local2 = LocalGp::new(&self.hyper, aug, self.neighbours, self.radius)?
                 .with_thinning(self.thin)
                 .part_of(self.bins.len());
@@ -410,7 +435,7 @@ impl DepthMap {
             let (i1, j1) = ((i0 + tile).min(g.nx), (j0 + tile).min(g.ny));
             let cx = g.xmin + (i0 + i1) as f64 * 0.5 * g.res;
             let cy = g.ymin + (j0 + j1) as f64 * 0.5 * g.res;
-            let nb = local.neighbourhood(cx, cy, half_diag);
+            let (nb, wide) = local.neighbourhood_widened(cx, cy, half_diag);
             let sel = match reuse {
                 Some(r) => {
                     let sel: Vec<(i64, i64)> = nb.iter().map(|&i| r.keys[i]).collect();
@@ -438,7 +463,12 @@ impl DepthMap {
             {
                 return Err(GpError::NonFinite("map prediction"));
             }
-            Ok(TileResult::Solved { sel, idx, pred })
+            Ok(TileResult::Solved {
+                sel,
+                wide,
+                idx,
+                pred,
+            })
         };
         let threads = self.threads.min(todo.len()).max(1);
         let results: Vec<Result<TileResult, GpError>> = if threads == 1 {
@@ -462,9 +492,17 @@ impl DepthMap {
         for (&t, res) in todo.iter().zip(results) {
             match res? {
                 TileResult::Reused => reused += 1,
-                TileResult::Solved { sel, idx, pred } => {
+                TileResult::Solved {
+                    sel,
+                    wide,
+                    idx,
+                    pred,
+                } => {
                     if let Some(sel) = sel {
                         self.tile_bins[t] = sel;
+                    }
+                    if first {
+                        self.tile_wide[t] = wide;
                     }
                     let out = if first {
                         &mut self.first
@@ -490,6 +528,8 @@ enum TileResult {
     /// New prediction of cells `idx`; `sel` is the neighbourhood's bin keys (plain pass).
     Solved {
         sel: Option<Vec<(i64, i64)>>,
+        /// The neighbourhood widened beyond the radius.
+        wide: bool,
         idx: Vec<usize>,
         pred: Vec<CellPrediction>,
     },
