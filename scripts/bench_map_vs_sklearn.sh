@@ -7,6 +7,7 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 PY="${PYTHON:-${BATHYPLAN_PYTHON:-.venv/bin/python}}"
 cargo build --release --quiet
+bin="${CARGO_TARGET_DIR:-target}/release/bathyplan"
 dir="$(mktemp -d)"
 [ -n "${KEEP:-}" ] || trap 'rm -rf "$dir"' EXIT; echo "work dir $dir" >&2
 # 5,000 points on the paper-like site: three tracks, dense across 12 m swaths, 5 cm noise.
@@ -30,7 +31,7 @@ cat > "$dir/hyper.json" <<'JSON'
 {"signal_std": 1.5, "noise_std": 0.05, "length_scales": [12.0, 6.7]}
 JSON
 run_map() {
-  target/release/bathyplan ${BATHYPLAN_MAP_ARGS:-} map --points "$dir/points.csv" --bounds 0,0,100,50 \
+  "$bin" ${BATHYPLAN_MAP_ARGS:-} map --points "$dir/points.csv" --bounds 0,0,100,50 \
     --resolution 1 --hyper "$dir/hyper.json" "$@" >/dev/null
 }
 t0=$(date +%s.%N)
