@@ -18,6 +18,7 @@ pub struct Config {
     pub mission: crate::mission::MissionConfig,
     pub policy: crate::policy::PolicyConfig,
     pub ports: crate::mission::PortsConfig,
+    pub journal: crate::journal::JournalConfig,
 }
 
 impl Config {
@@ -55,6 +56,7 @@ impl Config {
         self.mission.validate()?;
         self.policy.validate()?;
         self.ports.validate()?;
+        self.journal.validate()?;
         Ok(())
     }
 }

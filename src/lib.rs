@@ -70,6 +70,7 @@ pub mod fusion;
 pub mod geo;
 pub mod gp;
 pub mod grid;
+pub mod journal;
 pub mod lakebed;
 pub mod link;
 pub mod mission;

@@ -1,0 +1,258 @@
+//! The journal: every byte read from the sonar, DVL and autopilot ports, before it is
+//! decoded, and the daemon's events (decisions, plans, uploads, the mission state at each
+//! surfacing), in append order, durable within a stated window — what recovery after a crash
+//! and `bathyplan replay` are built on.
+//!
+//! ```text
+//!  port readers ─ append_bytes ─┐  bounded channel   ┌──────────── writer thread ───────────┐
+//!  event loop ── append_event ──┼───────────────────►│ frame + CRC ─► bytes-NNNNNNNN.bpj     │
+//!  surfacing ─── sync ──────────┘ (+ sync requests)  │            └─► events-NNNNNNNN.bpj    │
+//!                                                    │ group commit: write + fdatasync       │
+//!                                                    └───────────────────────────────────────┘
+//!  journal::read(dir) ─► records in append order (the two lanes merged by sequence number)
+//! ```
+//!
+//! ## The store: a CRC-framed append-only segment log
+//! The issue's default was SQLite in WAL mode; this is the alternative, chosen because:
+//! - **The torn tail is ours to see and count.** A record is `len | crc | body` and the CRC
+//!   covers the length; on open the last segment is read frame by frame, cut at the first
+//!   frame that is short or does not check, and the bytes cut are reported exactly
+//!   ([`RecoveryReport::lost_bytes`]). SQLite discards a torn WAL tail inside its own recovery
+//!   and says nothing of how much, and a damaged page in the main file makes the database
+//!   "malformed" as a whole rather than losing only what came after the damage.
+//! - **Writes are appends, nothing else.** A day at the simulator's rates is ~2 million small
+//!   records (~8 kB/s); a log writes each byte once plus a 33-byte frame, where WAL mode
+//!   writes each page twice (WAL, then checkpoint) plus B-tree and index pages. The figures
+//!   (`benches/journal.rs`, the note of issue 10) are in the project's notes.
+//! - **No C library in the flight binary** and no schema to migrate; the format is the ~40
+//!   lines of [`frame`].
+//!
+//! What SQLite would have given for free — queries — the journal needs only two of: all
+//! records in order, and events of one kind. So events go to their own lane (files
+//! `events-*.bpj`, kilobytes per dive) and port bytes to theirs (`bytes-*.bpj`, the bulk);
+//! every record carries one sequence number, and the reader merges the lanes by it. Reading
+//! the mission state at the last surfacing reads the events lane alone.
+//!
+//! ## Durability and the loss window
+//! Appends never block: they go into a bounded channel (`queue_records`) drained by a
+//! dedicated writer thread, off the async runtime. The writer writes and `fdatasync`s both
+//! lanes at most `commit_interval_ms` after the oldest record not yet committed arrived
+//! (group commit), and at once on [`JournalHandle::sync`], which returns when everything
+//! appended before it is durable. **Worst-case loss on a power cut: the records of the last
+//! `commit_interval_ms` (200 ms by default) plus the time of one fdatasync; nothing appended
+//! before a `sync()` that returned `Ok`.** A `kill -9` of the daemon alone loses at most what
+//! is still in the channel and the writer's buffer (the same window), since what was
+//! written is in the page cache.
+//!
+//! ## Size and the full policy
+//! A day at the simulator's rates (10 pings/s × 640 bytes, 5 Hz PD0 ensembles of 223 bytes,
+//! MAVLink telemetry ~0.5 kB/s) is ~0.75 GB with framing; `max_bytes` (default 2 GiB) caps
+//! all segments of both lanes. Nothing is ever deleted to make room: recovery and replay
+//! need the whole mission. When a port-bytes record would pass `max_bytes −
+//! event_reserve_bytes`, port bytes stop for good (state [`JournalState::Full`]) while
+//! events still go in up to `max_bytes`; a full disk (`ENOSPC`, `EDQUOT`) is the same state
+//! and stops everything. Any other write error is [`JournalState::Error`]. Every such change
+//! is a `tracing::error!`, shows in [`JournalHandle::stats`] (for `status.json`) and once in
+//! [`JournalHandle::take_alert`] (for a STATUSTEXT); dropped records are counted. The caller
+//! never sees a panic or an error from an append; [`JournalHandle::sync`] answers
+//! [`JournalError::Incomplete`] once anything was dropped.
+//!
+//! ## Damage
+//! On open ([`Journal::spawn`]) every segment is read and every frame checked: the last
+//! segment of each lane is truncated after its last good frame (a torn or garbled tail);
+//! damage inside an older segment (bit rot, not a power cut) is skipped by readers from the
+//! damaged frame to the end of that segment, reported as
+//! [`RecoveryReport::damaged_bytes`] and left on disk for inspection.
+
+pub mod config;
+pub mod frame;
+pub mod reader;
+pub mod segment;
+pub mod writer;
+
+use std::path::PathBuf;
+
+use serde::{Deserialize, Serialize};
+
+pub use config::JournalConfig;
+pub use reader::{read, Events, JournalReader, Records};
+pub use writer::{Journal, JournalHandle};
+
+/// The port a byte record was read from.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+#[repr(u8)]
+pub enum Port {
+    Sonar = 0,
+    Dvl = 1,
+    Autopilot = 2,
+}
+
+impl Port {
+    fn from_tag(tag: u8) -> Option<Port> {
+        match tag {
+            0 => Some(Port::Sonar),
+            1 => Some(Port::Dvl),
+            2 => Some(Port::Autopilot),
+            _ => None,
+        }
+    }
+}
+
+/// When a record was received: wall clock (µs since the Unix epoch) and monotonic clock (µs
+/// of `CLOCK_MONOTONIC`, which does not jump when GPS or NTP sets the wall clock).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+pub struct Stamp {
+    pub wall_us: u64,
+    pub mono_us: u64,
+}
+
+impl Stamp {
+    /// Both clocks now (the shell's clock; replay passes its own stamps).
+    pub fn now() -> Stamp {
+        let wall_us = std::time::SystemTime::now()
+            .duration_since(std::time::UNIX_EPOCH)
+            .map(|d| d.as_micros() as u64)
+            .unwrap_or(0);
+        let mut ts = libc::timespec {
+            tv_sec: 0,
+            tv_nsec: 0,
+        };
+        // SAFETY: clock_gettime writes one timespec through a valid pointer.
+        let ok = unsafe { libc::clock_gettime(libc::CLOCK_MONOTONIC, &mut ts) } == 0;
+        let mono_us = if ok {
+            ts.tv_sec as u64 * 1_000_000 + ts.tv_nsec as u64 / 1000
+        } else {
+            0
+        };
+        Stamp { wall_us, mono_us }
+    }
+}
+
+/// Bytes as read from a port, before decoding.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct BytesRecord {
+    pub port: Port,
+    pub wall_us: u64,
+    pub mono_us: u64,
+    pub bytes: Vec<u8>,
+}
+
+/// A daemon event: `kind` names it ("decision", "plan", "upload", "mission_state",
+/// "snapshot", …), `json` is its payload as the daemon serialised it.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct EventRecord {
+    pub kind: String,
+    pub wall_us: u64,
+    pub mono_us: u64,
+    pub json: String,
+}
+
+/// One journal record.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub enum Record {
+    Bytes(BytesRecord),
+    Event(EventRecord),
+}
+
+impl Record {
+    /// Payload bytes (port bytes, or kind + JSON).
+    pub fn payload_len(&self) -> usize {
+        match self {
+            Record::Bytes(b) => b.bytes.len(),
+            Record::Event(e) => e.kind.len() + e.json.len(),
+        }
+    }
+}
+
+/// The journal's health, for `status.json` and STATUSTEXT.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum JournalState {
+    /// Journaling everything.
+    #[default]
+    Ok,
+    /// Out of room (`max_bytes` reached, or the disk is full): port bytes are no longer
+    /// journaled (events still are while the reserve lasts, unless the disk itself is full).
+    Full,
+    /// A write failed for another reason: nothing more is journaled this run.
+    Error,
+    /// `journal.enabled = false`.
+    Disabled,
+}
+
+/// The journal's figures, for `status.json`.
+#[derive(Debug, Clone, Default, PartialEq, Serialize)]
+pub struct JournalStats {
+    pub state: JournalState,
+    /// Records written this run (port bytes, events).
+    pub records: u64,
+    pub events: u64,
+    /// Payload bytes written this run.
+    pub bytes: u64,
+    /// Size of all segment files (both lanes), bytes, and their count.
+    pub bytes_on_disk: u64,
+    pub segments: u64,
+    /// Group commits done and the wall time of the last one (µs since the epoch).
+    pub commits: u64,
+    pub last_commit_wall_us: Option<u64>,
+    /// Records not journaled (queue full, cap, disk full, write error) and their payload bytes.
+    pub dropped_records: u64,
+    pub dropped_bytes: u64,
+    /// Why the state is not `ok`.
+    pub last_error: Option<String>,
+}
+
+/// What opening the journal found.
+#[derive(Debug, Clone, Default, PartialEq, Serialize)]
+pub struct RecoveryReport {
+    /// Records kept, port bytes and events.
+    pub records: u64,
+    pub events: u64,
+    /// Bytes cut from the torn or corrupt tails of the last segments.
+    pub lost_bytes: u64,
+    /// Bytes of damage inside older segments, skipped by readers (left on disk).
+    pub damaged_bytes: u64,
+    /// Segment files and their total size.
+    pub segments: u64,
+    pub bytes_on_disk: u64,
+    /// The sequence number the next record gets.
+    pub next_seq: u64,
+    /// Time the open took, µs.
+    pub open_us: u64,
+}
+
+/// Errors of the journal; each names the path where there is one.
+#[derive(Debug, thiserror::Error)]
+pub enum JournalError {
+    #[error("journal {path}: {source}")]
+    Io {
+        path: PathBuf,
+        #[source]
+        source: std::io::Error,
+    },
+    #[error("journal {path}: in use by another process (lock held)")]
+    Locked { path: PathBuf },
+    #[error(
+        "journal incomplete (state {state:?}, {dropped_records} records not journaled): {detail}"
+    )]
+    Incomplete {
+        state: JournalState,
+        dropped_records: u64,
+        detail: String,
+    },
+    #[error("journal writer thread is gone")]
+    WriterGone,
+}
+
+impl JournalError {
+    fn io(path: impl Into<PathBuf>, source: std::io::Error) -> Self {
+        JournalError::Io {
+            path: path.into(),
+            source,
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests;
