@@ -20,12 +20,16 @@
 //!   ([`RecoveryReport::lost_bytes`]). SQLite discards a torn WAL tail inside its own recovery
 //!   and says nothing of how much, and a damaged page in the main file makes the database
 //!   "malformed" as a whole rather than losing only what came after the damage.
-//! - **Writes are appends, nothing else.** A day at the simulator's rates is ~2 million small
-//!   records (~8 kB/s); a log writes each byte once plus a 33-byte frame, where WAL mode
-//!   writes each page twice (WAL, then checkpoint) plus B-tree and index pages. The figures
-//!   (`benches/journal.rs`, the note of issue 10) are in the project's notes.
-//! - **No C library in the flight binary** and no schema to migrate; the format is the ~40
-//!   lines of [`frame`].
+//! - **Size and speed are a draw, so they do not decide.** A day at the simulator's mix
+//!   (2.07 million records, 687 MB of payload; the issue-10 note has the figures): this log
+//!   takes 756 MB (10.0 % framing, 33 bytes a record), SQLite 3.40 in WAL mode 769 MB
+//!   (11.9 %) after a checkpoint; the log wrote the day in 12 s through its writer thread,
+//!   SQLite (driven from Python) in 23 s, both against ~24 records/s from a vehicle; opening
+//!   the day took 0.8 s for the log (every frame checked) and 0.9 s for SQLite (a count).
+//! - **No C library in the flight binary** (a bundled SQLite adds its whole amalgamation
+//!   to every clean build on the 2-core machines CI runs on) and no schema to migrate; the
+//!   format is the ~40 lines of [`frame`], readable by anything that reads a length and a
+//!   CRC.
 //!
 //! What SQLite would have given for free — queries — the journal needs only two of: all
 //! records in order, and events of one kind. So events go to their own lane (files
@@ -46,7 +50,7 @@
 //!
 //! ## Size and the full policy
 //! A day at the simulator's rates (10 pings/s × 640 bytes, 5 Hz PD0 ensembles of 223 bytes,
-//! MAVLink telemetry ~0.5 kB/s) is ~0.75 GB with framing; `max_bytes` (default 2 GiB) caps
+//! MAVLink telemetry ~0.4 kB/s) is 0.76 GB with framing; `max_bytes` (default 2 GiB) caps
 //! all segments of both lanes. Nothing is ever deleted to make room: recovery and replay
 //! need the whole mission. When a port-bytes record would pass `max_bytes −
 //! event_reserve_bytes`, port bytes stop for good (state [`JournalState::Full`]) while

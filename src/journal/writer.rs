@@ -70,6 +70,14 @@ pub struct JournalHandle {
     shared: Arc<Shared>,
 }
 
+impl std::fmt::Debug for JournalHandle {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("JournalHandle")
+            .field("stats", &self.stats())
+            .finish()
+    }
+}
+
 /// Opens a journal directory and starts its writer.
 pub struct Journal;
 
