@@ -108,7 +108,12 @@ fn bench(c: &mut Criterion) {
 
     let hour = tempfile::tempdir().expect("tempdir");
     let (h, _) = Journal::spawn(hour.path(), &cfg()).expect("journal");
-    append_seconds(&h, 3600, 0, &payload);
+    // A sync every 10 simulated minutes, as at surfacings: an hour appended in one burst
+    // (at millions of records/s) can outrun the writer and overflow the queue (counted drops).
+    for block in 0..6u64 {
+        append_seconds(&h, 600, block * 600_000_000, &payload);
+        h.sync().expect("sync");
+    }
     h.close().expect("close");
     g.throughput(Throughput::Elements(3600 * SECOND.len() as u64));
     g.bench_function("open_1h", |b| {

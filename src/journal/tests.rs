@@ -597,3 +597,44 @@ fn config_validation_names_the_key() {
         .to_string();
     assert!(e.contains("max_bytez"), "{e}");
 }
+
+#[test]
+fn the_handle_can_go_to_every_task_and_thread() {
+    fn clone_send_sync<T: Clone + Send + Sync + 'static>() {}
+    clone_send_sync::<JournalHandle>();
+    let dir = tempfile::tempdir().unwrap();
+    let (h, _) = Journal::spawn(dir.path(), &cfg()).unwrap();
+    let threads: Vec<_> = [Port::Sonar, Port::Dvl, Port::Autopilot]
+        .into_iter()
+        .map(|port| {
+            let h = h.clone();
+            std::thread::spawn(move || {
+                for k in 0..500u32 {
+                    h.append_bytes(port, Stamp::default(), &k.to_le_bytes());
+                }
+            })
+        })
+        .collect();
+    for t in threads {
+        t.join().unwrap();
+    }
+    h.close().unwrap();
+    // Each port's records in its own order, none lost.
+    let recs: Vec<Record> = read(dir.path())
+        .unwrap()
+        .records()
+        .map(|r| r.unwrap())
+        .collect();
+    for port in [Port::Sonar, Port::Dvl, Port::Autopilot] {
+        let seq: Vec<u32> = recs
+            .iter()
+            .filter_map(|r| match r {
+                Record::Bytes(b) if b.port == port => {
+                    Some(u32::from_le_bytes(b.bytes[..4].try_into().unwrap()))
+                }
+                _ => None,
+            })
+            .collect();
+        assert_eq!(seq, (0..500).collect::<Vec<_>>(), "{port:?}");
+    }
+}
