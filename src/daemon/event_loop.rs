@@ -160,6 +160,7 @@ pub async fn run(
             vec![m.prior_length_scale; 2],
         ),
         learn_min_points: m.learn_min_points,
+        learn_points: m.learn_points,
         plan_time_limit: Duration::from_secs_f64(m.plan_time_limit_s),
         origin: [p.origin.lat, p.origin.lon],
         seed: cfg.map.seed,

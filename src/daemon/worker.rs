@@ -125,6 +125,7 @@ pub struct WorkerSetup {
     pub policy: PolicyConfig,
     pub prior: Hyper,
     pub learn_min_points: usize,
+    pub learn_points: usize,
     pub plan_time_limit: Duration,
     pub origin: [f64; 2],
     pub seed: u64,
@@ -316,7 +317,9 @@ impl Worker {
             return Ok(None);
         }
         let data = TrainingSet::from_points(&self.reservoir);
-        let h = learn(&data, &LearnOptions::plain(&self.s.map, self.s.seed))
+        let mut mc = self.s.map.clone();
+        mc.learn_points = mc.learn_points.min(self.s.learn_points);
+        let h = learn(&data, &LearnOptions::plain(&mc, self.s.seed))
             .map_err(|e| format!("learning hyperparameters: {e}"))?;
         let old = &self.hyper;
         let rel = |a: f64, b: f64| ((a - b) / b).abs();

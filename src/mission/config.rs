@@ -32,6 +32,9 @@ pub struct MissionConfig {
     pub prior_length_scale: f64,
     /// Learn hyperparameters only once the map holds at least this many points.
     pub learn_min_points: usize,
+    /// Points learning at a surfacing uses (a seeded sample; at most `map.learn_points`):
+    /// bounds the time the vehicle waits at the surface.
+    pub learn_points: usize,
     /// Wall-clock limit of plan refinement at a surfacing, s.
     pub plan_time_limit_s: f64,
     /// Upload attempts per batch of dives before the mission ends with an error.
@@ -52,6 +55,7 @@ impl Default for MissionConfig {
             prior_noise_std: 0.1,
             prior_length_scale: 10.0,
             learn_min_points: 200,
+            learn_points: 500,
             plan_time_limit_s: 0.5,
             upload_attempts: 5,
             upload_retry_s: 2.0,
@@ -101,6 +105,12 @@ impl MissionConfig {
         positive("mission.prior_length_scale", self.prior_length_scale)?;
         positive("mission.plan_time_limit_s", self.plan_time_limit_s)?;
         positive("mission.upload_retry_s", self.upload_retry_s)?;
+        if self.learn_points < 3 {
+            return Err(format!(
+                "mission.learn_points: must be at least 3, got {}",
+                self.learn_points
+            ));
+        }
         if self.upload_attempts == 0 {
             return Err("mission.upload_attempts: must be at least 1".into());
         }

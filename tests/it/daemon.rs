@@ -312,11 +312,18 @@ fn daemon_completes_through_a_faulty_link_and_an_autopilot_reboot() {
     let dir = tmp.path();
     let base = Path::new(env!("CARGO_MANIFEST_DIR")).join("config/scenarios/faulty-link.toml");
     let mut text = std::fs::read_to_string(base).unwrap();
-    text = text.replace("[faults]", "[faults]\nreboot_at = 120.0\nreboot_downtime = 30.0");
+    text = text.replace(
+        "[faults]",
+        "[faults]\nreboot_at = 120.0\nreboot_downtime = 30.0",
+    );
     let scenario = dir.join("faulty-reboot.toml");
     std::fs::write(&scenario, text).unwrap();
     let f = fly_in(dir, scenario.to_str().unwrap(), "replan", 3, 1, &[], "");
-    assert_eq!(f.mission["status"], "completed", "{}\n{}", f.mission, f.stderr);
+    assert_eq!(
+        f.mission["status"], "completed",
+        "{}\n{}",
+        f.mission, f.stderr
+    );
     assert_eq!(dives(&f.mission).len(), 3);
     // Where the reboot lands depends on the pacing: mid-dive, the rest of the batch is
     // uploaded again; at the surface, the next upload simply goes to the rebooted autopilot.
@@ -356,7 +363,11 @@ fn daemon_flies_an_ardusub_like_autopilot_over_a_gridded_bed() {
         &["--lakebed", bed.to_str().unwrap()],
         "arm = true\nautopilot = \"ardusub\"\n",
     );
-    assert_eq!(f.mission["status"], "completed", "{}\n{}", f.mission, f.stderr);
+    assert_eq!(
+        f.mission["status"], "completed",
+        "{}\n{}",
+        f.mission, f.stderr
+    );
     assert_eq!(dives(&f.mission).len(), 3);
     println!(
         "ardusub over a gridded bed: map RMSE {:.2} m against the true bed (flat guess {:.2} m), latency {:?} s",
