@@ -26,6 +26,7 @@ use super::setup::{DaemonError, Prepared};
 use super::shutdown;
 use super::state_dir::StateDir;
 use super::worker::{Job, Reply, SnapshotReport, Worker, WorkerSetup, WorkerShared};
+use crate::journal::{Journal, Port as JPort, Stamp};
 
 /// `mission.json`: how the mission ended.
 #[derive(Debug, Clone, Serialize)]
@@ -58,6 +59,7 @@ struct Status<'a> {
     sonar: PortStats,
     dvl: PortStats,
     worker_jobs_waiting: usize,
+    journal: crate::journal::JournalStats,
     uptime_s: f64,
     unix_time: f64,
     #[serde(skip_serializing_if = "Option::is_none")]
@@ -140,6 +142,18 @@ pub async fn run(
         .await
         .map_err(|e| DaemonError::Link(format!("{:?}: {e}", p.link)))?;
     let state = StateDir::create(&p.state)?;
+    let (journal, recovered) = Journal::spawn(&state.path("journal"), &cfg.journal)
+        .map_err(|e| DaemonError::Config(format!("journal: {e}")))?;
+    if recovered.lost_bytes > 0 || recovered.damaged_bytes > 0 {
+        tracing::warn!(
+            lost_bytes = recovered.lost_bytes,
+            damaged_bytes = recovered.damaged_bytes,
+            records = recovered.records,
+            "journal: a torn or damaged tail was cut on open"
+        );
+    } else {
+        tracing::info!(records = recovered.records, "journal open");
+    }
     let notify = super::notify::Notifier::from_env();
 
     let (trigger, shutdown) = shutdown::channel();
@@ -181,6 +195,7 @@ pub async fn run(
             path: p.sonar.0.clone(),
             baud: p.sonar.1,
             decoder: cfg.ports.sonar_format.decoder(),
+            journal: (journal.clone(), JPort::Sonar),
         },
         sonar_fd,
         jobs.clone(),
@@ -199,6 +214,7 @@ pub async fn run(
             path: p.dvl.0.clone(),
             baud: p.dvl.1,
             decoder: cfg.ports.dvl_format.decoder(),
+            journal: (journal.clone(), JPort::Dvl),
         },
         dvl_fd,
         jobs.clone(),
@@ -335,6 +351,7 @@ pub async fn run(
                         "timings_ms": record.timings_ms,
                         "unix_time": unix_s(),
                     });
+                    journal.append_event_json("decision", Stamp::now(), &line);
                     if let Err(e) = state.append_jsonl("decisions.jsonl", &line) {
                         tracing::error!(error = %e, "decision not recorded");
                     }
@@ -382,6 +399,7 @@ pub async fn run(
                         cpu_s: cpu_s() - cpu0,
                         surfacing_to_accepted_s: latencies.clone(),
                     };
+                    journal.append_event_json("mission", Stamp::now(), &r);
                     if let Err(e) = state.write_json("mission.json", &r) {
                         tracing::error!(error = %e, "mission.json not written");
                     }
@@ -460,6 +478,10 @@ pub async fn run(
                         tracing::error!("the worker thread is stuck; withholding the watchdog ping");
                     }
                 }
+                if let Some(alert) = journal.take_alert() {
+                    tracing::error!(%alert, "journal");
+                    let _ = cmd.try_send(SessionCommand::Send(status_text(&format!("bp: journal {alert}"))));
+                }
                 notify.status(&format!(
                     "{:?}: {} of {} dives flown",
                     machine.phase(),
@@ -480,6 +502,7 @@ pub async fn run(
                     sonar: sonar_st.borrow().clone(),
                     dvl: dvl_st.borrow().clone(),
                     worker_jobs_waiting: jobs.len(),
+                    journal: journal.stats(),
                     uptime_s: t_start.elapsed().as_secs_f64(),
                     unix_time: unix_s(),
                     ended: report.as_ref().map(|r| r.status.as_str()),
@@ -549,6 +572,23 @@ pub async fn run(
                     }
                     Action::Snapshot { done } => {
                         let _ = jobs.send(Job::Snapshot { done });
+                        // The mission state at this surfacing, made durable with all bytes before it.
+                        journal.append_event_json(
+                            "mission_state",
+                            Stamp::now(),
+                            &serde_json::json!({
+                                "done": done,
+                                "flown": machine.flown(),
+                                "pending": machine.pending(),
+                                "upload": machine.batch().0,
+                            }),
+                        );
+                        let sync = journal.request_sync();
+                        tokio::spawn(async move {
+                            if let Ok(Err(e)) = sync.await {
+                                tracing::error!(error = %e, "journal sync at the surfacing failed");
+                            }
+                        });
                     }
                     Action::Decide {
                         gen,
@@ -616,6 +656,9 @@ pub async fn run(
     let dvl = dvl_task.await.ok();
     let link = link_task.await.ok();
     let _ = worker_thread.join();
+    if let Err(e) = journal.close() {
+        tracing::error!(error = %e, "journal close");
+    }
     if let Some((io, st)) = &link {
         tracing::info!(frames = st.frames_in, telemetry_dropped = st.telemetry_dropped, link_drops = ?io.drops(), "link closed");
     }

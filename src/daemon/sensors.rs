@@ -7,6 +7,7 @@ use std::time::Duration;
 use serde::Serialize;
 use tokio::sync::watch;
 
+use crate::journal::{JournalHandle, Stamp};
 use crate::serial;
 use crate::stream::{Decoder, DropCounts};
 
@@ -32,6 +33,8 @@ pub struct Port<D> {
     pub path: String,
     pub baud: u32,
     pub decoder: D,
+    /// Every byte read is journaled under this tag before it is decoded.
+    pub journal: (JournalHandle, crate::journal::Port),
 }
 
 const BACKOFF_MIN: Duration = Duration::from_millis(250);
@@ -62,6 +65,7 @@ where
         path,
         baud,
         decoder: mut dec,
+        journal: (journal, tag),
     } = port;
     let mut st = PortStats {
         path: path.clone(),
@@ -97,6 +101,8 @@ where
             r = serial::read_some(port, &mut buf) => match r {
                 Ok(n) => {
                     st.bytes += n as u64;
+                    // Nothing collected is lost: journaled before it is decoded.
+                    journal.append_bytes(tag, Stamp::now(), &buf[..n]);
                     dec.push(&buf[..n]);
                     let now = unix_us();
                     while let Some(rec) = dec.next_record() {
@@ -194,6 +200,7 @@ mod tests {
                 path: path.clone(),
                 baud: 115_200,
                 decoder: SonarFormat::S81.decoder(),
+                journal: (JournalHandle::disabled(), crate::journal::Port::Sonar),
             },
             first,
             jobs_tx,

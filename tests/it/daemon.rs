@@ -182,6 +182,27 @@ fn fly_in(
     let status: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(state.join("status.json")).unwrap()).unwrap();
     assert!(status["phase"].is_string(), "{status}");
+    // Every byte read from the sensor ports was journaled before decoding; so were the
+    // decisions and the mission report.
+    let journal = bathyplan::journal::read(&state.join("journal")).unwrap();
+    let (mut sonar_bytes, mut dvl_bytes) = (0usize, 0usize);
+    let mut kinds = std::collections::BTreeMap::<String, usize>::new();
+    for r in journal.records() {
+        match r.unwrap() {
+            bathyplan::journal::Record::Bytes(b) => match b.port {
+                bathyplan::journal::Port::Sonar => sonar_bytes += b.bytes.len(),
+                bathyplan::journal::Port::Dvl => dvl_bytes += b.bytes.len(),
+                bathyplan::journal::Port::Autopilot => {}
+            },
+            bathyplan::journal::Record::Event(e) => *kinds.entry(e.kind).or_default() += 1,
+        }
+    }
+    assert!(
+        sonar_bytes > 100_000 && dvl_bytes > 10_000,
+        "{sonar_bytes} {dvl_bytes}"
+    );
+    assert_eq!(kinds.get("decision").copied().unwrap_or(0), decisions.len());
+    assert_eq!(kinds.get("mission"), Some(&1), "{kinds:?}");
     let bed = AscGrid::read(&sim.truth.join("bed.asc")).unwrap();
     let (rmse, flat) = rmse_against_truth(&map, &bed);
     drop(sim);
