@@ -47,13 +47,28 @@
 //! - [`experiment`]: the paper's §4.2 and §4.3 experiments run through the whole pipeline
 //!   (simulated sonar → reconstruction → map → plan, and an oracle arm).
 //! - [`report`]: figures (PNG heatmaps, tracks, line charts) and self-contained HTML reports.
+//! - [`formats`]: the sensor wire formats by name (`81s`/`xtf`, `pd0`/`wrz`) and their decoders.
+//! - [`serial`]: serial ports and ptys opened non-blocking for tokio (link and sensors).
+//! - [`policy`]: the adaptivity policy — decision points and keep/re-plan from figures.
+//! - [`mission`]: `[mission]`/`[ports]`, the initial survey, and the pure mission state
+//!   machine ([`mission::machine`]).
+//! - [`daemon`]: `bathyplan run` — sensor readers, link session, worker thread, event loop,
+//!   state directory, systemd notify/watchdog.
+//! - [`journal`]: the CRC-framed append-only journal of port bytes and daemon events.
+//! - [`experiment`], [`report`]: the paper's experiments through the pipeline, and figures.
 //! - [`config`]: the TOML configuration file, validated on load.
 //! - [`cli`]: one module per subcommand; `main.rs` only parses and dispatches.
 //!
 //! ## Invariants
-//! - The numerical core (`gp`, `plan`, `sonar::recon`, `nav`, the decoders and the mission
-//!   state machine) touches no clock, port, file or thread: time and bytes are arguments.
-//!   Only `cli`, `sim` and the transport code do I/O.
+//! - The numerical core (`gp`, `plan`, `sonar::recon`, `fusion`, `nav`, `policy`, the
+//!   decoders and the state machines in `link` and `mission`) touches no clock, port or
+//!   thread: time and bytes are arguments. Two exceptions, stated: `DepthMap::refresh` may
+//!   spread its tile solves over `map.threads` scoped threads (joined before it returns;
+//!   `map.threads = 1` turns it off), and the plan/hyperparameter/grid file formats keep
+//!   their `read`/`write` helpers beside their types. Only `cli`, `daemon`, `sim`, `journal`
+//!   and the transports run tasks and threads of their own.
+//! - The daemon's async runtime never computes: reconstruction, map, learning and planning
+//!   run on its worker thread; one event loop owns the mission state.
 //! - Decoders are sans-IO: push bytes, pull records; they never panic on input and count
 //!   every byte they drop, by reason.
 //! - Every random process takes an explicit seed: same inputs and seed give the same map and

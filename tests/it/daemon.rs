@@ -396,3 +396,24 @@ fn daemon_flies_an_ardusub_like_autopilot_over_a_gridded_bed() {
     );
     assert!(f.rmse.is_finite() && f.rmse < 3.0, "RMSE {}", f.rmse);
 }
+
+/// The systemd unit passes `systemd-analyze verify` and rates ≤ 1.0 ("SAFE") offline.
+#[test]
+fn the_systemd_unit_verifies_and_is_rated_safe() {
+    if Command::new("systemd-analyze").arg("--version").output().is_err() {
+        println!("skipped: systemd-analyze is not installed");
+        return;
+    }
+    let out = Command::new(Path::new(env!("CARGO_MANIFEST_DIR")).join("scripts/check_systemd.sh"))
+        .arg(env!("CARGO_BIN_EXE_bathyplan"))
+        .output()
+        .unwrap();
+    let text = String::from_utf8_lossy(&out.stdout);
+    println!("{text}");
+    assert!(
+        out.status.success(),
+        "{text}\n{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    assert!(text.contains("Overall exposure level"));
+}
