@@ -18,6 +18,8 @@ use std::process::Output;
 
 use crate::common::{data, run};
 
+mod terrain;
+
 /// `bathyplan recon --sonar SONAR --out OUT` plus `extra` arguments.
 fn recon(sonar: &Path, out: &Path, extra: &[&str]) -> Output {
     let mut args = vec![
