@@ -54,7 +54,10 @@ pub fn named(name: &str, seed: u64) -> Option<Lakebed> {
     let mut rng = ChaCha8Rng::seed_from_u64(seed ^ 0x7E77_A1E5);
     let azimuth: f64 = rng.random_range(0.0..std::f64::consts::TAU);
     if let Some(deg) = name.strip_prefix("plane-") {
-        let deg: f64 = deg.parse().ok().filter(|d: &f64| (0.0..=45.0).contains(d))?;
+        let deg: f64 = deg
+            .parse()
+            .ok()
+            .filter(|d: &f64| (0.0..=45.0).contains(d))?;
         let g = deg.to_radians().tan();
         let (gx, gy) = (g * azimuth.cos(), g * azimuth.sin());
         let (cx, cy) = centre();
@@ -244,11 +247,16 @@ mod tests {
             let bed = named(name, 4).unwrap();
             let (mut lo, mut hi) = (f64::MAX, f64::MIN);
             for k in 0..2000 {
-                let z = bed.depth(-30.0 + 0.08 * k as f64, 25.0 + 0.01 * k as f64).unwrap();
+                let z = bed
+                    .depth(-30.0 + 0.08 * k as f64, 25.0 + 0.01 * k as f64)
+                    .unwrap();
                 lo = lo.min(z);
                 hi = hi.max(z);
             }
-            assert!(hi - lo > 1.0, "{name}: relief {lo}..{hi} (base slope {base}°)");
+            assert!(
+                hi - lo > 1.0,
+                "{name}: relief {lo}..{hi} (base slope {base}°)"
+            );
         }
     }
 }

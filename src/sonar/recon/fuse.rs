@@ -15,6 +15,9 @@
 //! correlated over [`REGIONAL_LENGTH`]: a slope seen at the anchors is carried a few tens of
 //! metres, not to infinity — a ridge's flank is not a plane).
 
+// Small dense 3×3 algebra: index loops read like the formulas.
+#![allow(clippy::needless_range_loop)]
+
 /// Correlation length of the regional slope along a profile, m.
 pub const REGIONAL_LENGTH: f64 = 15.0;
 
@@ -81,7 +84,7 @@ fn inv(a: &M3) -> Option<M3> {
         a[i1][j1] * a[i2][j2] - a[i1][j2] * a[i2][j1]
     };
     let det = a[0][0] * c(0, 0) + a[0][1] * c(0, 1) + a[0][2] * c(0, 2);
-    if !(det.abs() > 1e-300) || !det.is_finite() {
+    if det.abs() <= 1e-300 || !det.is_finite() {
         return None;
     }
     let mut r = [[0.0; 3]; 3];
@@ -97,7 +100,7 @@ fn inv(a: &M3) -> Option<M3> {
 fn update(x: &mut V3, p: &mut M3, h: V3, y: f64, r: f64) {
     let ph = mv(p, &h);
     let s = h[0] * ph[0] + h[1] * ph[1] + h[2] * ph[2] + r;
-    if !(s > 0.0) || !s.is_finite() || !y.is_finite() {
+    if s <= 0.0 || !s.is_finite() || !y.is_finite() {
         return;
     }
     let innov = y - (h[0] * x[0] + h[1] * x[1] + h[2] * x[2]);

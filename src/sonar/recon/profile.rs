@@ -57,8 +57,7 @@ impl Reconstructor {
             }
             _ => None,
         };
-        self.relief
-            .push(g.sx, g.sy, g.sz + g.v0 * g.cos_p, cross);
+        self.relief.push(g.sx, g.sy, g.sz + g.v0 * g.cos_p, cross);
         let prior = self.relief_prior();
         for si in 0..2 {
             self.smooth_shading(si, g);
@@ -112,8 +111,7 @@ impl Reconstructor {
             }));
             let n_anchors = self.place_anchors(anchors, side, z0);
             self.stats.anchors_used += n_anchors;
-            self.smoother
-                .run(&self.obs, prior, var0, &mut self.fused);
+            self.smoother.run(&self.obs, prior, var0, &mut self.fused);
             // Each sample lies where its slant-range circle meets the bed, and the shading
             // measures the grazing angle there: both depend on the profile, which the fusion
             // knows better than the shading-only integration (on a slope the two differ by
@@ -152,8 +150,7 @@ impl Reconstructor {
                     o.slope_var = p.noise * tan_b * tan_b;
                 }
                 self.place_anchors(anchors, side, z0);
-                self.smoother
-                    .run(&self.obs, prior, var0, &mut self.fused);
+                self.smoother.run(&self.obs, prior, var0, &mut self.fused);
             }
             for ((p, o), &(dz, zvar)) in self
                 .prof

@@ -146,7 +146,12 @@ mod tests {
         let mut s = ReliefStats::new(2.0, 1.0, 500.0);
         for k in 0..800 {
             let y = k as f64 * 0.15;
-            s.push(0.0, y, 10.0 + 0.5 * (y * std::f64::consts::TAU / 3.0).sin(), None);
+            s.push(
+                0.0,
+                y,
+                10.0 + 0.5 * (y * std::f64::consts::TAU / 3.0).sin(),
+                None,
+            );
         }
         let p = s.prior(fallback());
         assert!(p.slope_var > 0.2, "{p:?}");
