@@ -121,21 +121,7 @@ enum Conn {
     Tcp(TcpStream),
 }
 
-/// Whether a read/write error means the device or peer went away (USB adapter unplugged,
-/// pty closed, TCP reset) rather than a passing condition.
-pub fn is_disconnect(e: &io::Error) -> bool {
-    matches!(
-        e.kind(),
-        io::ErrorKind::BrokenPipe
-            | io::ErrorKind::UnexpectedEof
-            | io::ErrorKind::ConnectionReset
-            | io::ErrorKind::ConnectionAborted
-            | io::ErrorKind::NotConnected
-    ) || matches!(
-        e.raw_os_error(),
-        Some(libc::EIO) | Some(libc::ENXIO) | Some(libc::ENODEV)
-    )
-}
+pub use crate::serial::is_disconnect;
 
 /// An open link: yields decoded frames and accepts outgoing messages. Owns its port and
 /// reopens it with back-off when it disappears or stays silent; `recv` is cancel-safe, so it
@@ -285,22 +271,7 @@ fn unix_us() -> u64 {
 
 async fn open(addr: &Address) -> io::Result<Conn> {
     match addr {
-        Address::Serial { path, baud } => {
-            let port = serialport::new(path, *baud)
-                .timeout(Duration::from_millis(0))
-                .open_native()
-                .map_err(|e| io::Error::other(format!("{path}: {e}")))?;
-            let fd = port.as_raw_fd();
-            // SAFETY: fcntl on a descriptor we own; makes it usable with AsyncFd.
-            let flags = unsafe { libc::fcntl(fd, libc::F_GETFL) };
-            if flags < 0 || unsafe { libc::fcntl(fd, libc::F_SETFL, flags | libc::O_NONBLOCK) } < 0
-            {
-                return Err(io::Error::last_os_error());
-            }
-            // SAFETY: the AsyncFd owns the port, so the descriptor stays open (and is not
-            // reused) for as long as it is registered.
-            Ok(Conn::Serial(unsafe { AsyncFd::register(port)? }))
-        }
+        Address::Serial { path, baud } => Ok(Conn::Serial(crate::serial::open(path, *baud)?)),
         Address::UdpOut { host, port } => {
             let target = tokio::net::lookup_host((host.as_str(), *port))
                 .await?
@@ -325,23 +296,7 @@ async fn open(addr: &Address) -> io::Result<Conn> {
 
 async fn read_some(conn: &mut Conn, buf: &mut [u8]) -> io::Result<usize> {
     let n = match conn {
-        Conn::Serial(fd) => loop {
-            let mut guard = fd.readable().await?;
-            let r = guard.try_io(|inner| {
-                // SAFETY: reading into a buffer we own, from a descriptor we own.
-                let n =
-                    unsafe { libc::read(inner.as_raw_fd(), buf.as_mut_ptr().cast(), buf.len()) };
-                if n < 0 {
-                    Err(io::Error::last_os_error())
-                } else {
-                    Ok(n as usize)
-                }
-            });
-            match r {
-                Ok(r) => break r?,
-                Err(_would_block) => continue,
-            }
-        },
+        Conn::Serial(fd) => crate::serial::read_some(fd, buf).await?,
         Conn::Udp(s) => loop {
             match s.recv(buf).await {
                 // Nobody listening yet on the other end: keep waiting.

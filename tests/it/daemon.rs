@@ -400,7 +400,11 @@ fn daemon_flies_an_ardusub_like_autopilot_over_a_gridded_bed() {
 /// The systemd unit passes `systemd-analyze verify` and rates ≤ 1.0 ("SAFE") offline.
 #[test]
 fn the_systemd_unit_verifies_and_is_rated_safe() {
-    if Command::new("systemd-analyze").arg("--version").output().is_err() {
+    if Command::new("systemd-analyze")
+        .arg("--version")
+        .output()
+        .is_err()
+    {
         println!("skipped: systemd-analyze is not installed");
         return;
     }
