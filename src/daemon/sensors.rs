@@ -221,9 +221,13 @@ mod tests {
         let mut b = Pty::open().unwrap();
         std::fs::remove_file(&name).unwrap();
         std::os::unix::fs::symlink(b.path(), &name).unwrap();
-        let ok = tokio::task::spawn_blocking(move || until_a_ping(&mut b, &jobs, t0 + 1))
-            .await
-            .unwrap();
+        // `b` stays open until the stats are read: closing it would be another loss.
+        let (_b, ok) = tokio::task::spawn_blocking(move || {
+            let ok = until_a_ping(&mut b, &jobs, t0 + 1);
+            (b, ok)
+        })
+        .await
+        .unwrap();
         assert!(ok, "a ping read after the port came back");
         let s = st.borrow().clone();
         assert!(s.reopens >= 1 && s.connected, "{s:?}");
