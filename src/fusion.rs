@@ -94,16 +94,6 @@ impl DepthStream {
         &self.track
     }
 
-    /// Whether dead reckoning has a starting position.
-    pub fn started(&self) -> bool {
-        self.started
-    }
-
-    /// Pings held until the navigation around them is known.
-    pub fn waiting(&self) -> usize {
-        self.waiting.len()
-    }
-
     /// Take a ping; points that became ready are appended to `out`.
     pub fn push_ping(&mut self, ping: Ping, out: &mut Vec<DepthPoint>) {
         self.stats.pings_in += 1;

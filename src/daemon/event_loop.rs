@@ -90,10 +90,24 @@ impl From<&VehicleState> for VehicleSummary {
 }
 
 fn unix_s() -> f64 {
-    std::time::SystemTime::now()
-        .duration_since(std::time::UNIX_EPOCH)
-        .map(|d| d.as_secs_f64())
-        .unwrap_or(0.0)
+    Stamp::now().wall_us as f64 * 1e-6
+}
+
+/// Read back what the autopilot holds; `(upload, whether it holds all `expected` items)`
+/// comes back on `answer` when the transfer ends.
+async fn check_mission(
+    cmd: &mpsc::Sender<SessionCommand>,
+    answer: &mpsc::UnboundedSender<(u32, bool)>,
+    upload: u32,
+    expected: usize,
+) {
+    let (tx, rx) = oneshot::channel();
+    let _ = cmd.send(SessionCommand::ReadBack { reply: tx }).await;
+    let answer = answer.clone();
+    tokio::spawn(async move {
+        let holds = matches!(rx.await, Ok(Ok(items)) if items.len() == expected);
+        let _ = answer.send((upload, holds));
+    });
 }
 
 fn cpu_s() -> f64 {
@@ -457,14 +471,7 @@ pub async fn run(
                         } else if total_seen {
                             tracing::warn!(reported = ?v.mission_total, expected, "the autopilot reports another mission; reading it back");
                             check_inflight = true;
-                            let (tx, rx) = oneshot::channel();
-                            let _ = cmd.send(SessionCommand::ReadBack { reply: tx }).await;
-                            let chk_tx = chk_tx.clone();
-                            let (upload, n) = (*upload, mission.items.len());
-                            tokio::spawn(async move {
-                                let holds = matches!(rx.await, Ok(Ok(items)) if items.len() == n);
-                                let _ = chk_tx.send((upload, holds));
-                            });
+                            check_mission(&cmd, &chk_tx, *upload, mission.items.len()).await;
                         }
                     }
                 }
@@ -472,7 +479,7 @@ pub async fn run(
             _ = status_tick.tick() => {
                 let busy = shared.busy_since_us.load(std::sync::atomic::Ordering::Relaxed);
                 if notify.watchdog().is_some() {
-                    if super::notify::worker_alive(busy, (unix_s() * 1e6) as u64, stuck_after) {
+                    if super::notify::worker_alive(busy, Stamp::now().wall_us, stuck_after) {
                         notify.watchdog_ping();
                     } else {
                         tracing::error!("the worker thread is stuck; withholding the watchdog ping");
@@ -617,14 +624,7 @@ pub async fn run(
                     Action::CheckMission { upload } => {
                         check_inflight = true;
                         let expected = mission_upload.as_ref().map_or(0, |(_, m)| m.items.len());
-                        let (tx, rx) = oneshot::channel();
-                        let _ = cmd.send(SessionCommand::ReadBack { reply: tx }).await;
-                        let chk_tx = chk_tx.clone();
-                        tokio::spawn(async move {
-                            let holds =
-                                matches!(rx.await, Ok(Ok(items)) if items.len() == expected);
-                            let _ = chk_tx.send((upload, holds));
-                        });
+                        check_mission(&cmd, &chk_tx, upload, expected).await;
                     }
                     Action::Wake { after_ms } => {
                         wake = Some(tokio::time::Instant::now() + Duration::from_millis(after_ms));

@@ -40,13 +40,6 @@ pub struct Port<D> {
 const BACKOFF_MIN: Duration = Duration::from_millis(250);
 const BACKOFF_MAX: Duration = Duration::from_secs(8);
 
-fn unix_us() -> u64 {
-    std::time::SystemTime::now()
-        .duration_since(std::time::UNIX_EPOCH)
-        .map(|d| d.as_micros() as u64)
-        .unwrap_or(0)
-}
-
 /// Read `port` until shutdown; `wrap` turns a record into a worker job (`stamp` gives records
 /// without a time of their own the receive time).
 pub async fn read_port<D, F>(
@@ -104,7 +97,7 @@ where
                     // Nothing collected is lost: journaled before it is decoded.
                     journal.append_bytes(tag, Stamp::now(), &buf[..n]);
                     dec.push(&buf[..n]);
-                    let now = unix_us();
+                    let now = Stamp::now().wall_us;
                     while let Some(rec) = dec.next_record() {
                         st.records += 1;
                         if jobs.send(wrap(rec, now)).is_err() {

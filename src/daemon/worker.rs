@@ -11,7 +11,7 @@ use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use serde::Serialize;
 
-use crate::fusion::{DepthStream, NavSource, StreamStats};
+use crate::fusion::{DepthStream, NavSource};
 use crate::geo::LocalFrame;
 use crate::gp::learn::{learn, LearnOptions};
 use crate::gp::{DepthMap, Hyper, MapConfig, TrainingSet};
@@ -141,14 +141,6 @@ pub struct WorkerShared {
     pub busy_since_us: AtomicU64,
 }
 
-fn unix_us() -> u64 {
-    std::time::SystemTime::now()
-        .duration_since(std::time::UNIX_EPOCH)
-        .map(|d| d.as_micros() as u64)
-        .unwrap_or(1)
-        .max(1)
-}
-
 /// The worker's state.
 pub struct Worker {
     s: WorkerSetup,
@@ -191,9 +183,10 @@ impl Worker {
     ) {
         for job in jobs {
             let finish = matches!(job, Job::Finish);
-            self.shared
-                .busy_since_us
-                .store(unix_us(), Ordering::Relaxed);
+            self.shared.busy_since_us.store(
+                crate::journal::Stamp::now().wall_us.max(1),
+                Ordering::Relaxed,
+            );
             let out = self.handle(job);
             self.shared.busy_since_us.store(0, Ordering::Relaxed);
             self.shared.progress.fetch_add(1, Ordering::Relaxed);
@@ -247,14 +240,6 @@ impl Worker {
                 }
             }
         }
-    }
-
-    pub fn map(&self) -> &DepthMap {
-        &self.map
-    }
-
-    pub fn stream_stats(&self) -> StreamStats {
-        self.stream.stats()
     }
 
     fn take_points(&mut self) {
