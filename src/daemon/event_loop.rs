@@ -261,6 +261,8 @@ pub async fn run(
         policy: cfg.policy.clone(),
         upload_attempts: m.upload_attempts,
         upload_retry_ms: (m.upload_retry_s * 1000.0) as u64,
+        speed_mps: cfg.plan.speed,
+        dive_slack_ms: (m.dive_slack_s * 1000.0) as u64,
     });
     let opts = MissionOptions::from_link(
         &cfg.link,

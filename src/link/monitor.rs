@@ -145,6 +145,9 @@ pub struct Monitor {
     shallow_since: Option<Micros>,
     /// The fix taken at the surface while a dive waits.
     surface_fix: Option<GpsFix>,
+    /// The autopilot has reported the mission set here as active (`MISSION_CURRENT`), so its
+    /// later `MISSION_CURRENT`s are about this mission, not the one it held before.
+    active_seen: bool,
 }
 
 impl Monitor {
@@ -187,6 +190,7 @@ impl Monitor {
         self.state.last_reached = None;
         self.state.surfacing_dive = None;
         self.shallow_since = None;
+        self.active_seen = false;
     }
 
     pub fn set_system_id(&mut self, system_id: u8) {
@@ -242,6 +246,54 @@ impl Monitor {
         Some(MonitorEvent::Surfaced { dive, fix })
     }
 
+    /// `MISSION_ITEM_REACHED` is sent once and a lossy link drops it; a dive must not be
+    /// lost with it. Once the autopilot has reported this mission active, its current item
+    /// moving past a dive's surface point says that dive ended (at the surface: counted at
+    /// once, the vehicle has moved on), and "complete" says the last one was reached (then
+    /// the depth rule decides as usual).
+    fn infer_reached(&mut self, c: &MISSION_CURRENT_DATA) -> Option<MonitorEvent> {
+        let m = self.mission.as_ref()?;
+        if c.total as usize != m.items.len() {
+            return None;
+        }
+        match c.mission_state {
+            MissionState::MISSION_STATE_ACTIVE => self.active_seen = true,
+            MissionState::MISSION_STATE_COMPLETE if self.active_seen => {}
+            _ => return None,
+        }
+        let s = &mut self.state;
+        let complete = c.mission_state == MissionState::MISSION_STATE_COMPLETE;
+        let waiting = s.surfacing_dive.map_or(s.dives_finished, |d| d + 1);
+        if complete {
+            let last = m.surface_seq.len().checked_sub(1)?;
+            if waiting <= last {
+                tracing::warn!(
+                    dive = last,
+                    "mission complete without its last item reached being heard; waiting for the surface"
+                );
+                s.surfacing_dive = Some(last);
+                self.shallow_since = None;
+            }
+            return None;
+        }
+        let passed = m.surface_seq.iter().rposition(|&q| q < c.seq)?;
+        if passed < waiting {
+            return None;
+        }
+        tracing::warn!(
+            dive = passed,
+            current = c.seq,
+            "dive ended unheard (its last item reached was lost); counted from the current item"
+        );
+        s.dives_finished = passed + 1;
+        s.surfacing_dive = None;
+        self.shallow_since = None;
+        Some(MonitorEvent::Surfaced {
+            dive: passed,
+            fix: self.surface_fix.take(),
+        })
+    }
+
     fn on_message(&mut self, t_us: Micros, sys: u8, msg: &MavMessage) -> Vec<MonitorEvent> {
         if self.system_id != 0 && sys != self.system_id {
             return vec![];
@@ -282,6 +334,7 @@ impl Monitor {
                     s.mission_current = Some(c.seq);
                     ev.push(MonitorEvent::MissionCurrent(c.seq));
                 }
+                ev.extend(self.infer_reached(c));
             }
             // Autopilots repeat it; report each seq once in a row.
             MavMessage::MISSION_ITEM_REACHED(r) if s.last_reached != Some(r.seq) => {
@@ -562,5 +615,97 @@ mod tests {
                 "case {k}"
             );
         }
+    }
+
+    /// A lost `MISSION_ITEM_REACHED` does not lose the dive: the current item moving past
+    /// its surface point counts it at once, "complete" hands the last dive to the depth rule,
+    /// and neither is taken from the mission the autopilot held before ours went active.
+    #[test]
+    fn a_dive_whose_reached_was_lost_is_counted_from_mission_current() {
+        let plan = PlanFile::new(vec![
+            Dive::new([0.0, 0.0], [50.0, 0.0]),
+            Dive::new([50.0, 10.0], [0.0, 10.0]),
+        ]);
+        let f = LocalFrame::new(LatLon::new(47.0, 8.0));
+        let opts = MissionOptions {
+            vertical: Vertical::Depth(3.0),
+            home_item: true,
+            acceptance_radius: 2.0,
+            surface_depth: 0.1,
+        };
+        let mission = build(&plan, &f, &opts).unwrap();
+        let total = mission.items.len() as u16;
+        let ends = mission.surface_seq.clone();
+        let mut m = Monitor::new(1);
+        m.set_mission(mission);
+        let cur = |seq, state| {
+            MavMessage::MISSION_CURRENT(MISSION_CURRENT_DATA {
+                seq,
+                total,
+                mission_state: state,
+                ..Default::default()
+            })
+        };
+        let surfaced = |ev: &[MonitorEvent]| {
+            ev.iter()
+                .filter_map(|e| match e {
+                    MonitorEvent::Surfaced { dive, .. } => Some(*dive),
+                    _ => None,
+                })
+                .collect::<Vec<_>>()
+        };
+        // The old mission, complete and of the same size, says nothing about ours.
+        let ev = m.on_message(0, 1, &cur(ends[1], MissionState::MISSION_STATE_COMPLETE));
+        assert!(surfaced(&ev).is_empty());
+        assert_eq!(m.state().surfacing_dive, None);
+        // Ours active on dive 0, then on dive 1's first item without dive 0's reached heard.
+        m.on_message(0, 1, &cur(ends[0], MissionState::MISSION_STATE_ACTIVE));
+        assert!(
+            surfaced(&m.on_message(0, 1, &cur(ends[0], MissionState::MISSION_STATE_ACTIVE)))
+                .is_empty()
+        );
+        let ev = m.on_message(0, 1, &cur(ends[0] + 1, MissionState::MISSION_STATE_ACTIVE));
+        assert_eq!(surfaced(&ev), vec![0]);
+        assert_eq!(m.state().dives_finished, 1);
+        assert!(
+            surfaced(&m.on_message(0, 1, &cur(ends[0] + 1, MissionState::MISSION_STATE_ACTIVE)))
+                .is_empty(),
+            "once"
+        );
+        // The last dive's reached lost too: "complete" waits for the depth rule.
+        m.on_message(0, 1, &cur(ends[1], MissionState::MISSION_STATE_COMPLETE));
+        assert_eq!(m.state().surfacing_dive, Some(1));
+        let at = |depth_mm: i32| {
+            MavMessage::GLOBAL_POSITION_INT(GLOBAL_POSITION_INT_DATA {
+                relative_alt: -depth_mm,
+                ..Default::default()
+            })
+        };
+        assert!(m
+            .handle(30_000_000, Input::Message(1, 1, &at(50)))
+            .events
+            .is_empty());
+        assert_eq!(
+            m.handle(33_000_000, Input::Tick).events,
+            vec![MonitorEvent::Surfaced { dive: 1, fix: None }]
+        );
+        // Mission wrong size (another mission): no inference.
+        let mut m2 = Monitor::new(1);
+        m2.set_mission(build(&plan, &f, &opts).unwrap());
+        let other = |seq, state| {
+            MavMessage::MISSION_CURRENT(MISSION_CURRENT_DATA {
+                seq,
+                total: total + 3,
+                mission_state: state,
+                ..Default::default()
+            })
+        };
+        m2.on_message(0, 1, &other(1, MissionState::MISSION_STATE_ACTIVE));
+        assert!(surfaced(&m2.on_message(
+            0,
+            1,
+            &other(ends[1] + 1, MissionState::MISSION_STATE_ACTIVE)
+        ))
+        .is_empty());
     }
 }

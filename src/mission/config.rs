@@ -41,6 +41,10 @@ pub struct MissionConfig {
     pub upload_attempts: u32,
     /// Wait between upload attempts, s.
     pub upload_retry_s: f64,
+    /// A dive not seen ending at the surface within twice its flying time (at `plan.speed`)
+    /// plus this many seconds gets the autopilot's mission read back; after a second such
+    /// wait the mission ends with the reason. Guards against a surfacing never heard.
+    pub dive_slack_s: f64,
 }
 
 impl Default for MissionConfig {
@@ -59,6 +63,7 @@ impl Default for MissionConfig {
             plan_time_limit_s: 0.5,
             upload_attempts: 5,
             upload_retry_s: 2.0,
+            dive_slack_s: 600.0,
         }
     }
 }
@@ -105,6 +110,7 @@ impl MissionConfig {
         positive("mission.prior_length_scale", self.prior_length_scale)?;
         positive("mission.plan_time_limit_s", self.plan_time_limit_s)?;
         positive("mission.upload_retry_s", self.upload_retry_s)?;
+        positive("mission.dive_slack_s", self.dive_slack_s)?;
         if self.learn_points < 3 {
             return Err(format!(
                 "mission.learn_points: must be at least 3, got {}",

@@ -122,6 +122,10 @@ pub struct Settings {
     pub policy: PolicyConfig,
     pub upload_attempts: u32,
     pub upload_retry_ms: u64,
+    /// Vehicle speed (m/s) and slack (ms) of the surfacing deadline: a batch's dives must end
+    /// within twice their flying time plus the slack.
+    pub speed_mps: f64,
+    pub dive_slack_ms: u64,
 }
 
 /// The mission state machine.
@@ -142,6 +146,8 @@ pub struct Machine {
     lost: bool,
     plans: u32,
     status: Option<String>,
+    /// The surfacing deadline armed while diving: (upload, dives of it done, deadlines missed).
+    watch: Option<(u32, usize, u32)>,
 }
 
 impl Machine {
@@ -170,6 +176,7 @@ impl Machine {
             lost: false,
             plans: 0,
             status: None,
+            watch: None,
         }
     }
 
@@ -265,7 +272,7 @@ impl Machine {
                     Ok(()) => {
                         self.phase = Phase::Diving;
                         self.attempts = 0;
-                        vec![]
+                        vec![self.arm_watch(0)]
                     }
                     Err(e) if self.attempts < self.s.upload_attempts => {
                         self.phase = Phase::RetryWait;
@@ -287,18 +294,18 @@ impl Machine {
                     )),
                 }
             }
-            Event::Tick => {
-                if self.phase == Phase::RetryWait {
+            Event::Tick => match self.phase {
+                Phase::RetryWait => {
                     self.phase = Phase::Uploading;
                     self.attempts += 1;
                     vec![Action::Upload {
                         upload: self.upload,
                         dives: self.batch.iter().map(MissionDive::dive).collect(),
                     }]
-                } else {
-                    vec![]
                 }
-            }
+                Phase::Diving => self.check_watch(),
+                _ => vec![],
+            },
             Event::Surfaced { upload, index } => self.surfaced(upload, index),
             Event::Decided {
                 gen,
@@ -388,6 +395,58 @@ impl Machine {
             out.extend(self.next_batch());
         }
         out
+    }
+
+    /// How long the rest of the batch may take: twice its flying time (transits included,
+    /// from the last dive flown) plus the slack.
+    fn batch_allowance_ms(&self) -> u64 {
+        let mut at = self.flown.last().map(|d| d.end);
+        let mut metres = 0.0;
+        for d in &self.batch[self.batch_done..] {
+            let from = at.unwrap_or(d.start);
+            metres += (d.start[0] - from[0]).hypot(d.start[1] - from[1]);
+            metres += (d.end[0] - d.start[0]).hypot(d.end[1] - d.start[1]);
+            at = Some(d.end);
+        }
+        let flying_s = if self.s.speed_mps > 0.0 {
+            metres / self.s.speed_mps
+        } else {
+            0.0
+        };
+        (2000.0 * flying_s) as u64 + self.s.dive_slack_ms
+    }
+
+    fn arm_watch(&mut self, missed: u32) -> Action {
+        self.watch = Some((self.upload, self.batch_done, missed));
+        Action::Wake {
+            after_ms: self.batch_allowance_ms(),
+        }
+    }
+
+    /// The surfacing deadline passed: fine if a dive ended meanwhile; else read the mission
+    /// back once (a lost mission is uploaded again), and end the mission the second time.
+    fn check_watch(&mut self) -> Vec<Action> {
+        let Some((upload, done, missed)) = self.watch else {
+            return vec![];
+        };
+        if upload != self.upload || done < self.batch_done {
+            return vec![self.arm_watch(0)];
+        }
+        let dive = self.flown.len() + 1;
+        let waited_s = self.batch_allowance_ms() as f64 / 1000.0;
+        if missed == 0 {
+            vec![
+                Action::Say(format!(
+                    "dive {dive} not seen at the surface after {waited_s:.0} s; reading the mission back"
+                )),
+                Action::CheckMission { upload },
+                self.arm_watch(1),
+            ]
+        } else {
+            self.finish(&format!(
+                "dive {dive} was not seen ending at the surface within 2 × {waited_s:.0} s (the autopilot holds the mission; its surfacing was never reported)"
+            ))
+        }
     }
 
     /// Upload the pending dives up to the next decision point.

@@ -16,6 +16,8 @@ fn settings(kind: PolicyKind, cycles: usize, initial: usize, budget: usize) -> S
         },
         upload_attempts: 3,
         upload_retry_ms: 2000,
+        speed_mps: 1.0,
+        dive_slack_ms: 600_000,
     }
 }
 
@@ -353,4 +355,47 @@ fn stop_ends_at_any_point() {
         }]
     );
     assert_eq!(m.status(), Some("interrupted"));
+}
+
+/// A surfacing never reported does not hang the mission: after twice the batch's flying
+/// time plus the slack the mission is read back, and after a second wait it ends, saying so.
+/// A dive that does end meanwhile re-arms the deadline for the rest.
+#[test]
+fn a_surfacing_never_heard_gets_a_read_back_then_ends_the_mission() {
+    // Two initial dives of 10 m, 1 m apart, flown the same way: 2 × (10 + √101 + 10) s + 600 s.
+    let mut m = Machine::new(settings(PolicyKind::Preplanned, 0, 2, 4));
+    m.handle(Event::AutopilotFound);
+    let a = m.handle(Event::Uploaded {
+        upload: 1,
+        result: Ok(()),
+    });
+    assert_eq!(a, vec![Action::Wake { after_ms: 660_099 }]);
+    // Dive 1 ends in time: the next deadline covers dive 2 only (transit √101 m + 10 m).
+    m.handle(Event::Surfaced {
+        upload: 1,
+        index: 0,
+    });
+    assert_eq!(
+        m.handle(Event::Tick),
+        vec![Action::Wake { after_ms: 640_099 }]
+    );
+    let a = m.handle(Event::Tick);
+    assert!(a.contains(&Action::CheckMission { upload: 1 }), "{a:?}");
+    assert!(a.contains(&Action::Wake { after_ms: 640_099 }), "{a:?}");
+    // The autopilot still holds the mission: nothing changes until the second deadline.
+    assert!(m
+        .handle(Event::MissionCheck {
+            upload: 1,
+            holds_mission: true
+        })
+        .is_empty());
+    let a = m.handle(Event::Tick);
+    match &a[..] {
+        [Action::Finish { status }] => {
+            assert!(status.starts_with("dive 2 was not seen ending"), "{status}")
+        }
+        other => panic!("{other:?}"),
+    }
+    assert_eq!(m.phase(), Phase::Done);
+    assert_eq!(m.flown().len(), 1);
 }

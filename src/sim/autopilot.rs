@@ -101,6 +101,7 @@ pub struct Autopilot {
     corrupt_rate: f64,
     reboot_at_us: Option<u64>,
     downtime_us: u64,
+    lose_item_reached: bool,
     rng: ChaCha8Rng,
     pub stats: AutopilotStats,
 }
@@ -151,6 +152,7 @@ impl Autopilot {
             corrupt_rate: s.faults.corrupt_rate,
             reboot_at_us: s.faults.reboot_at.map(|r| (r * 1e6) as u64),
             downtime_us: (s.faults.reboot_downtime * 1e6) as u64,
+            lose_item_reached: s.faults.lose_item_reached,
             rng,
             stats: AutopilotStats::default(),
         }
@@ -547,7 +549,7 @@ impl Autopilot {
                 // ArduSub holding at the end of its mission: the hold point is not an item.
                 _ if self.holding => {}
                 VehicleEvent::Reached(k) => {
-                    if let Some(&seq) = self.seq_of.get(k) {
+                    if let (Some(&seq), false) = (self.seq_of.get(k), self.lose_item_reached) {
                         msgs.push(MavMessage::MISSION_ITEM_REACHED(
                             MISSION_ITEM_REACHED_DATA { seq },
                         ));

@@ -162,6 +162,9 @@ pub struct FaultSettings {
     /// silent for `reboot_downtime` seconds and comes back with an empty mission.
     pub reboot_at: Option<f64>,
     pub reboot_downtime: f64,
+    /// Never send `MISSION_ITEM_REACHED` (as if the link lost every one): the daemon must
+    /// judge the end of each dive from `MISSION_CURRENT` alone.
+    pub lose_item_reached: bool,
 }
 
 impl Default for Scenario {
@@ -262,6 +265,7 @@ impl Default for FaultSettings {
             reply_delay: 0.0,
             reboot_at: None,
             reboot_downtime: 5.0,
+            lose_item_reached: false,
         }
     }
 }

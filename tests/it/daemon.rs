@@ -328,7 +328,6 @@ fn run_refuses_bad_setups_with_one_line_and_writes_nothing() {
 /// delayed replies, and the autopilot rebooting mid-dive (silent, then back without a
 /// mission): the daemon counts the drops, uploads what is left again and completes.
 #[test]
-#[ignore = "flaky: when the reboot lands next to a retried upload the mission can stall instead of completing or ending with a reason (open bug, issue 9)"]
 fn daemon_completes_through_a_faulty_link_and_an_autopilot_reboot() {
     let tmp = tempfile::tempdir().unwrap();
     let dir = tmp.path();
@@ -353,6 +352,43 @@ fn daemon_completes_through_a_faulty_link_and_an_autopilot_reboot() {
     println!(
         "faulty link + reboot: {} uploads (re-upload after the reboot: {reupload}), map RMSE {:.2} m (flat {:.2} m)",
         f.mission["uploads"], f.rmse, f.flat
+    );
+}
+
+/// An autopilot whose `MISSION_ITEM_REACHED` never arrives (the lossy link's worst case):
+/// the end of every dive is told from `MISSION_CURRENT` — mid-batch by the current item
+/// moving on, the batch's last by "complete" plus the depth rule — and the mission completes
+/// with every dive counted once.
+#[test]
+fn daemon_counts_dives_whose_item_reached_was_lost() {
+    let tmp = tempfile::tempdir().unwrap();
+    let dir = tmp.path();
+    let scenario = dir.join("no-reached.toml");
+    std::fs::write(
+        &scenario,
+        "seed = 3\n[lakebed]\nname = \"paper-site\"\n[faults]\nlose_item_reached = true\n",
+    )
+    .unwrap();
+    let f = fly_in(dir, scenario.to_str().unwrap(), "preplanned", 3, 2, &[], "");
+    assert_eq!(
+        f.mission["status"], "completed",
+        "{}\n{}",
+        f.mission, f.stderr
+    );
+    let flown = dives(&f.mission);
+    assert_eq!(flown.len(), 3);
+    assert_eq!(flown[0].0, "initial");
+    assert_eq!(flown[2].0, "planned");
+    let counted = f.stderr.matches("counted from the current item").count();
+    let complete = f
+        .stderr
+        .matches("mission complete without its last item reached")
+        .count();
+    println!("no ITEM_REACHED: {counted} dive(s) counted from the current item, {complete} from \"complete\"");
+    assert!(
+        counted >= 1 && complete >= 2,
+        "{counted} {complete}\n{}",
+        f.stderr
     );
 }
 
