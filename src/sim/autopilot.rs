@@ -52,6 +52,8 @@ pub struct AutopilotStats {
     pub decoder_dropped_frames: u64,
     pub missions_accepted: u64,
     pub reboots: u64,
+    /// Messages not sent during an outage (`faults.silence_at`).
+    pub silenced_out: u64,
 }
 
 /// A mission as flown: the vehicle's waypoints, the seq of each, and whether its z was 0
@@ -102,6 +104,8 @@ pub struct Autopilot {
     reboot_at_us: Option<u64>,
     downtime_us: u64,
     lose_item_reached: bool,
+    /// The outage window (simulated µs after the mission start, length).
+    silence: Option<(u64, u64)>,
     rng: ChaCha8Rng,
     pub stats: AutopilotStats,
 }
@@ -153,6 +157,10 @@ impl Autopilot {
             reboot_at_us: s.faults.reboot_at.map(|r| (r * 1e6) as u64),
             downtime_us: (s.faults.reboot_downtime * 1e6) as u64,
             lose_item_reached: s.faults.lose_item_reached,
+            silence: s
+                .faults
+                .silence_at
+                .map(|a| ((a * 1e6) as u64, (s.faults.silence_for * 1e6) as u64)),
             rng,
             stats: AutopilotStats::default(),
         }
@@ -182,14 +190,22 @@ impl Autopilot {
         self.down_until_us.is_some_and(|u| t < u)
     }
 
+    /// In the outage window: flying on, but nothing sent or heard.
+    fn silent(&self, t: u64) -> bool {
+        match (self.started_at_us, self.silence) {
+            (Some(s), Some((at, len))) => t >= s + at && t < s + at + len,
+            _ => false,
+        }
+    }
+
     /// Bytes from the link.
     pub fn receive(&mut self, bytes: &[u8], sim: &mut Sim) {
         let t = sim.t_us();
         if self.boot_us == 0 {
             self.boot_us = t;
         }
-        if self.down(t) {
-            return; // Rebooting: the line is dead.
+        if self.down(t) || self.silent(t) {
+            return; // Rebooting or an outage: the line is dead.
         }
         self.decoder.push(bytes);
         while let Some(f) = self.decoder.next() {
@@ -612,6 +628,10 @@ impl Autopilot {
         if t >= self.next_pos_us {
             self.next_pos_us = t + self.pos_period_us;
             msgs.extend(self.position(t, sim));
+        }
+        if self.silent(t) {
+            self.stats.silenced_out += msgs.len() as u64;
+            return Vec::new();
         }
         let mut out = Vec::with_capacity(msgs.len());
         for m in msgs {

@@ -455,3 +455,4 @@ fn ardusub_behaviour_refuses_while_booting_needs_arming_and_a_position() {
         }
     }
 }
+

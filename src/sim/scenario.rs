@@ -165,6 +165,11 @@ pub struct FaultSettings {
     /// Never send `MISSION_ITEM_REACHED` (as if the link lost every one): the daemon must
     /// judge the end of each dive from `MISSION_CURRENT` alone.
     pub lose_item_reached: bool,
+    /// Go silent this many simulated seconds after the mission starts, for `silence_for`
+    /// seconds: the autopilot keeps flying its mission but sends and hears nothing (a cable
+    /// or radio outage, not a reboot).
+    pub silence_at: Option<f64>,
+    pub silence_for: f64,
 }
 
 impl Default for Scenario {
@@ -266,6 +271,8 @@ impl Default for FaultSettings {
             reboot_at: None,
             reboot_downtime: 5.0,
             lose_item_reached: false,
+            silence_at: None,
+            silence_for: 30.0,
         }
     }
 }
@@ -453,6 +460,11 @@ impl Scenario {
         let f = &self.faults;
         fraction(f.drop_rate, "faults.drop_rate")?;
         fraction(f.corrupt_rate, "faults.corrupt_rate")?;
+        check(
+            f.silence_for.is_finite() && f.silence_for >= 0.0,
+            "faults.silence_for",
+            "must be a duration ≥ 0 s",
+        )?;
         non_negative(f.reply_delay, "faults.reply_delay")?;
         if let Some(r) = f.reboot_at {
             non_negative(r, "faults.reboot_at")?;

@@ -355,6 +355,41 @@ fn daemon_completes_through_a_faulty_link_and_an_autopilot_reboot() {
     );
 }
 
+/// The autopilot goes silent for 30 s (wall clock: 1,200 s simulated at the sim's 40×) early
+/// in the first batch and comes back still holding our mission, its dives flown meanwhile
+/// unheard: the daemon notices the loss, reads the mission back when it returns, keeps it
+/// (no re-upload), counts the dives and completes.
+#[test]
+fn daemon_rides_out_a_30_s_silent_autopilot() {
+    let tmp = tempfile::tempdir().unwrap();
+    let dir = tmp.path();
+    let scenario = dir.join("silent.toml");
+    std::fs::write(
+        &scenario,
+        "seed = 5\n[lakebed]\nname = \"paper-site\"\n[faults]\nsilence_at = 40.0\nsilence_for = 1200.0\n",
+    )
+    .unwrap();
+    let f = fly_in(dir, scenario.to_str().unwrap(), "replan", 3, 2, &[], "");
+    assert_eq!(
+        f.mission["status"], "completed",
+        "{}\n{}",
+        f.mission, f.stderr
+    );
+    assert_eq!(dives(&f.mission).len(), 3);
+    assert!(f.stderr.contains("autopilot lost"), "{}", f.stderr);
+    assert!(
+        !f.stderr.contains("autopilot lost the mission"),
+        "{}",
+        f.stderr
+    );
+    // Two batches (the initial survey, then one planned dive): nothing uploaded twice.
+    assert_eq!(f.mission["uploads"], 2, "{}", f.mission);
+    println!(
+        "30 s silent autopilot: completed, {} uploads, map RMSE {:.2} m (flat {:.2} m)",
+        f.mission["uploads"], f.rmse, f.flat
+    );
+}
+
 /// An autopilot whose `MISSION_ITEM_REACHED` never arrives (the lossy link's worst case):
 /// the end of every dive is told from `MISSION_CURRENT` — mid-batch by the current item
 /// moving on, the batch's last by "complete" plus the depth rule — and the mission completes
