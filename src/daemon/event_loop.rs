@@ -43,6 +43,10 @@ pub struct MissionReport {
     /// Per decision point: from the surfacing to the next mission accepted (and started) by
     /// the autopilot — refresh, re-learn, plan, approval and upload — in seconds.
     pub surfacing_to_accepted_s: Vec<f64>,
+    /// Restarts that carried on from the journal.
+    pub recoveries: u64,
+    /// What the reconstruction took in over the whole mission (all runs).
+    pub stream: Option<super::worker::StreamCounts>,
 }
 
 #[derive(Debug, Clone, Serialize)]
@@ -93,19 +97,28 @@ fn unix_s() -> f64 {
     Stamp::now().wall_us as f64 * 1e-6
 }
 
-/// Read back what the autopilot holds; `(upload, whether it holds all `expected` items)`
-/// comes back on `answer` when the transfer ends.
+/// Read back what the autopilot holds; `(upload, whether it holds `expected` item for
+/// item)` comes back on `answer` when the transfer ends.
 async fn check_mission(
     cmd: &mpsc::Sender<SessionCommand>,
     answer: &mpsc::UnboundedSender<(u32, bool)>,
     upload: u32,
-    expected: usize,
+    expected: Option<Mission>,
 ) {
     let (tx, rx) = oneshot::channel();
     let _ = cmd.send(SessionCommand::ReadBack { reply: tx }).await;
     let answer = answer.clone();
     tokio::spawn(async move {
-        let holds = matches!(rx.await, Ok(Ok(items)) if items.len() == expected);
+        let holds = match (rx.await, expected) {
+            (Ok(Ok(items)), Some(m)) => {
+                items.len() == m.items.len()
+                    && m.items
+                        .iter()
+                        .zip(&items)
+                        .all(|(a, b)| a.matches(b).is_ok())
+            }
+            _ => false,
+        };
         let _ = answer.send((upload, holds));
     });
 }
@@ -152,7 +165,7 @@ pub async fn run(
     let dvl_fd = open("DVL", &p.dvl)?;
     let link_opts = LinkOptions::from_config(&cfg.link)
         .map_err(|e| DaemonError::Config(format!("link.signing_key_file: {e}")))?;
-    let io = LinkIo::connect(p.link.clone(), link_opts)
+    let mut io = LinkIo::connect(p.link.clone(), link_opts)
         .await
         .map_err(|e| DaemonError::Link(format!("{:?}: {e}", p.link)))?;
     let state = StateDir::create(&p.state)?;
@@ -169,6 +182,13 @@ pub async fn run(
         tracing::info!(records = recovered.records, "journal open");
     }
     let notify = super::notify::Notifier::from_env();
+    {
+        // The autopilot's bytes too go to the journal before they are decoded.
+        let journal = journal.clone();
+        io.set_tap(Box::new(move |b: &[u8]| {
+            journal.append_bytes(JPort::Autopilot, Stamp::now(), b)
+        }));
+    }
 
     let (trigger, shutdown) = shutdown::channel();
 
@@ -201,6 +221,42 @@ pub async fn run(
         .spawn(move || worker.run(jobs_rx, reply_tx))
         .map_err(|e| DaemonError::Config(format!("cannot start the worker thread: {e}")))?;
 
+    // Recovery: what the journal holds goes through the worker before any new byte.
+    notify.extend_timeout(Duration::from_secs(90));
+    notify.status("recovering from the journal");
+    let t_rec = Instant::now();
+    let rec = super::recovery::rebuild(
+        &state.path("journal"),
+        cfg.ports.sonar_format,
+        cfg.ports.dvl_format,
+        cfg.link.system_id,
+        |job| {
+            let _ = jobs.send(job);
+        },
+    )
+    .map_err(|e| {
+        DaemonError::Config(format!("journal {}: {e}", state.path("journal").display()))
+    })?;
+    let resumed = rec.saved.is_some() || rec.records > 0;
+    if resumed {
+        tracing::info!(
+            records = rec.records,
+            pings = rec.sonar_pings,
+            dvl = rec.dvl_records,
+            fixes = rec.gps_fixes,
+            dives_flown = rec.dives_flown,
+            earlier_recoveries = rec.earlier_recoveries,
+            hyper = rec.hyper.is_some(),
+            ms = t_rec.elapsed().as_millis() as u64,
+            "recovered from the journal"
+        );
+        journal.append_event_json(super::recovery::RECOVERED_EVENT, Stamp::now(), &rec);
+        let _ = jobs.send(Job::Snapshot {
+            done: rec.dives_flown,
+        });
+    }
+    let recoveries = rec.earlier_recoveries + u64::from(resumed);
+
     // Sensor readers.
     let (sonar_st_tx, sonar_st) = watch::channel(PortStats::default());
     let (dvl_st_tx, dvl_st) = watch::channel(PortStats::default());
@@ -213,13 +269,7 @@ pub async fn run(
         },
         sonar_fd,
         jobs.clone(),
-        move |mut ping: crate::sonar::Ping, now_us| {
-            // Bare head replies carry no time: stamp them on arrival.
-            if ping.t_us == 0 {
-                ping.t_us = now_us;
-            }
-            Job::Ping(ping)
-        },
+        super::sensors::ping_job,
         sonar_st_tx,
         shutdown.clone(),
     ));
@@ -232,12 +282,7 @@ pub async fn run(
         },
         dvl_fd,
         jobs.clone(),
-        |mut rec: crate::nav::DvlRecord, now_us| {
-            if rec.t_us == 0 {
-                rec.t_us = now_us;
-            }
-            Job::Dvl(rec)
-        },
+        super::sensors::dvl_job,
         dvl_st_tx,
         shutdown.clone(),
     ));
@@ -255,7 +300,7 @@ pub async fn run(
         .await
     });
 
-    let mut machine = Machine::new(Settings {
+    let settings = Settings {
         budget: m.budget,
         initial: p.initial.clone(),
         policy: cfg.policy.clone(),
@@ -263,7 +308,12 @@ pub async fn run(
         upload_retry_ms: (m.upload_retry_s * 1000.0) as u64,
         speed_mps: cfg.plan.speed,
         dive_slack_ms: (m.dive_slack_s * 1000.0) as u64,
-    });
+    };
+    let mut machine = match rec.saved.clone() {
+        Some(saved) => Machine::restore(settings, saved),
+        None => Machine::new(settings),
+    };
+    let mut saved_json = serde_json::to_string(&machine.saved()).unwrap_or_default();
     let opts = MissionOptions::from_link(
         &cfg.link,
         if cfg.link.altitude_m > 0.0 {
@@ -283,11 +333,22 @@ pub async fn run(
     // vehicle has reported our mission's item count, a different count means it lost it.
     let mut total_seen = false;
     let mut check_inflight = false;
-    let mut mission_upload: Option<(u32, Mission)> = None;
+    // After a restart with a batch in flight: the mission it was uploaded as, to compare
+    // with what the autopilot holds.
+    let mut mission_upload: Option<(u32, Mission)> =
+        machine.resumed_batch().and_then(|(id, dives)| {
+            let plan = PlanFile::new(dives.iter().map(MissionDive::dive).collect());
+            build(&plan, &p.frame, &opts).ok().map(|m| (id, m))
+        });
     let mut wake: Option<tokio::time::Instant> = None;
     let mut last_snapshot: Option<SnapshotReport> = None;
     let mut alive = false;
     let mut finishing: Option<String> = None;
+    if machine.phase() == Phase::Done {
+        // The mission had ended before the restart: write its report again and stop there.
+        finishing = machine.status().map(str::to_string);
+        let _ = jobs.send(Job::Finish);
+    }
     let mut report: Option<MissionReport> = None;
     let mut status_tick = tokio::time::interval(Duration::from_secs(1));
     status_tick.set_missed_tick_behavior(tokio::time::MissedTickBehavior::Skip);
@@ -414,6 +475,8 @@ pub async fn run(
                         wall_s: t_start.elapsed().as_secs_f64(),
                         cpu_s: cpu_s() - cpu0,
                         surfacing_to_accepted_s: latencies.clone(),
+                        recoveries,
+                        stream: Some(s.stream),
                     };
                     journal.append_event_json("mission", Stamp::now(), &r);
                     if let Err(e) = state.write_json("mission.json", &r) {
@@ -473,7 +536,7 @@ pub async fn run(
                         } else if total_seen {
                             tracing::warn!(reported = ?v.mission_total, expected, "the autopilot reports another mission; reading it back");
                             check_inflight = true;
-                            check_mission(&cmd, &chk_tx, *upload, mission.items.len()).await;
+                            check_mission(&cmd, &chk_tx, *upload, Some(mission.clone())).await;
                         }
                     }
                 }
@@ -523,6 +586,7 @@ pub async fn run(
                     Phase::WaitingAutopilot => BathyplanState::BATHYPLAN_STATE_IDLE,
                     Phase::Uploading | Phase::RetryWait => BathyplanState::BATHYPLAN_STATE_UPLOADING,
                     Phase::Diving => BathyplanState::BATHYPLAN_STATE_DIVING,
+                    Phase::Resuming => BathyplanState::BATHYPLAN_STATE_MAPPING,
                     Phase::Deciding if awaiting_approval => BathyplanState::BATHYPLAN_STATE_AWAITING_APPROVAL,
                     Phase::Deciding => BathyplanState::BATHYPLAN_STATE_PLANNING,
                     Phase::Done => BathyplanState::BATHYPLAN_STATE_DONE,
@@ -537,6 +601,7 @@ pub async fn run(
             }
         }
         // Carry out what the machine wants, feeding back what follows at once.
+        let handled = !evs.is_empty();
         while let Some(ev) = evs.pop() {
             for a in machine.handle(ev) {
                 match a {
@@ -625,8 +690,23 @@ pub async fn run(
                     }
                     Action::CheckMission { upload } => {
                         check_inflight = true;
-                        let expected = mission_upload.as_ref().map_or(0, |(_, m)| m.items.len());
+                        let expected = mission_upload.as_ref().map(|(_, m)| m.clone());
                         check_mission(&cmd, &chk_tx, upload, expected).await;
+                    }
+                    Action::Adopt { upload } => {
+                        if let Some((_, mission)) =
+                            mission_upload.as_ref().filter(|(u, _)| *u == upload)
+                        {
+                            tracing::info!(
+                                upload,
+                                items = mission.items.len(),
+                                "following the mission the autopilot flies"
+                            );
+                            let _ = cmd
+                                .send(SessionCommand::AdoptMission(mission.clone()))
+                                .await;
+                            total_seen = false;
+                        }
                     }
                     Action::Wake { after_ms } => {
                         wake = Some(tokio::time::Instant::now() + Duration::from_millis(after_ms));
@@ -647,6 +727,14 @@ pub async fn run(
                         let _ = jobs.send(Job::Finish);
                     }
                 }
+            }
+        }
+        if handled {
+            // The mission state after every change, for a restart to carry on from.
+            let now = serde_json::to_string(&machine.saved()).unwrap_or_default();
+            if now != saved_json {
+                journal.append_event(super::recovery::MACHINE_EVENT, Stamp::now(), &now);
+                saved_json = now;
             }
         }
     }

@@ -14,6 +14,7 @@
 //! every task.
 
 pub mod notify;
+pub mod recovery;
 pub mod sensors;
 pub mod shutdown;
 pub mod state_dir;

@@ -37,6 +37,22 @@ pub struct Port<D> {
     pub journal: (JournalHandle, crate::journal::Port),
 }
 
+/// A sonar ping as a worker job; a bare head reply carries no time: it gets its receive time.
+pub fn ping_job(mut ping: crate::sonar::Ping, received_us: u64) -> Job {
+    if ping.t_us == 0 {
+        ping.t_us = received_us;
+    }
+    Job::Ping(ping)
+}
+
+/// A DVL record as a worker job (receive time when it has none).
+pub fn dvl_job(mut rec: crate::nav::DvlRecord, received_us: u64) -> Job {
+    if rec.t_us == 0 {
+        rec.t_us = received_us;
+    }
+    Job::Dvl(rec)
+}
+
 const BACKOFF_MIN: Duration = Duration::from_millis(250);
 const BACKOFF_MAX: Duration = Duration::from_secs(8);
 
@@ -95,9 +111,12 @@ where
                 Ok(n) => {
                     st.bytes += n as u64;
                     // Nothing collected is lost: journaled before it is decoded.
-                    journal.append_bytes(tag, Stamp::now(), &buf[..n]);
+                    // One stamp for the journal and the records: recovery and replay
+                    // give them the same times.
+                    let at = Stamp::now();
+                    journal.append_bytes(tag, at, &buf[..n]);
                     dec.push(&buf[..n]);
-                    let now = Stamp::now().wall_us;
+                    let now = at.wall_us;
                     while let Some(rec) = dec.next_record() {
                         st.records += 1;
                         if jobs.send(wrap(rec, now)).is_err() {

@@ -43,6 +43,12 @@ pub enum Job {
         to_plan: usize,
         flown: Vec<Dive>,
     },
+    /// Recovery: map with these (journaled) hyperparameters from here on, and number new
+    /// plans after the `plans` already made.
+    Restore {
+        hyper: Option<Hyper>,
+        plans: u32,
+    },
     /// End of the mission: reconstruct what is held, refresh, write the final map.
     Finish,
 }
@@ -230,6 +236,19 @@ impl Worker {
                 to_plan,
                 flown,
             } => vec![self.decide(gen, done, first, kept, to_plan, flown)],
+            Job::Restore { hyper, plans } => {
+                self.plans = self.plans.max(plans);
+                match hyper.map(|h| (self.map.set_hyper(h.clone(), None), h)) {
+                    Some((Ok(()), h)) => {
+                        self.hyper = h;
+                        vec![]
+                    }
+                    Some((Err(e), _)) => vec![Reply::Warning(format!(
+                        "journaled hyperparameters not usable ({e}); keeping the prior"
+                    ))],
+                    None => vec![],
+                }
+            }
             Job::Finish => {
                 self.stream.finish(&mut self.buf);
                 self.take_points();

@@ -193,6 +193,13 @@ impl Monitor {
         self.active_seen = false;
     }
 
+    /// A mission the autopilot is known to hold and fly (read back and matched after a
+    /// restart): its `MISSION_CURRENT`s are about it from the first, "complete" included.
+    pub fn adopt_mission(&mut self, mission: Mission) {
+        self.set_mission(mission);
+        self.active_seen = true;
+    }
+
     pub fn set_system_id(&mut self, system_id: u8) {
         self.system_id = system_id;
     }

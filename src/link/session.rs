@@ -43,6 +43,9 @@ pub enum SessionCommand {
     },
     /// The mission being flown: the monitor maps reached seqs and surfacing to its dives.
     SetMission(Mission),
+    /// Follow a mission the autopilot was found flying (read back and matched): like
+    /// `SetMission`, but its progress reports are trusted at once.
+    AdoptMission(Mission),
     /// Send a message as it is (STATUSTEXT, BATHYPLAN_STATUS, …).
     Send(MavMessage),
     /// Propose plan `plan_id` (`proposal`: BATHYPLAN_PLAN_PROPOSAL) until the operator
@@ -317,6 +320,7 @@ impl Core<'_> {
                 reply: Reply::ReadBack(reply),
             }),
             SessionCommand::SetMission(m) => self.monitor.set_mission(m),
+            SessionCommand::AdoptMission(m) => self.monitor.adopt_mission(m),
             SessionCommand::Send(m) => self.outbox.push(m),
             SessionCommand::Approve {
                 plan_id,

@@ -137,7 +137,12 @@ pub struct LinkIo {
     reconnects: u64,
     reopen_attempts: u64,
     buf: Box<[u8; 4096]>,
+    /// Sees every byte read, before it is decoded (the daemon's journal).
+    tap: Option<Tap>,
 }
+
+/// A reader of the raw bytes (see [`LinkIo::set_tap`]).
+pub type Tap = Box<dyn FnMut(&[u8]) + Send>;
 
 impl LinkIo {
     /// Open `addr`; the first open must succeed (later losses are handled inside).
@@ -158,7 +163,13 @@ impl LinkIo {
             reconnects: 0,
             reopen_attempts: 0,
             buf: Box::new([0; 4096]),
+            tap: None,
         })
+    }
+
+    /// Hand every byte read to `tap` before decoding it.
+    pub fn set_tap(&mut self, tap: Tap) {
+        self.tap = Some(tap);
     }
 
     pub fn address(&self) -> &Address {
@@ -203,7 +214,12 @@ impl LinkIo {
             let deadline = self.last_valid + self.opts.reopen_after_silence;
             let read = tokio::time::timeout_at(deadline, read_some(conn, &mut self.buf[..])).await;
             match read {
-                Ok(Ok(n)) => self.dec.push(&self.buf[..n]),
+                Ok(Ok(n)) => {
+                    if let Some(tap) = &mut self.tap {
+                        tap(&self.buf[..n]);
+                    }
+                    self.dec.push(&self.buf[..n]);
+                }
                 Ok(Err(e)) if is_disconnect(&e) => {
                     tracing::warn!(address = ?self.addr, error = %e, "link lost");
                     self.drop_conn();

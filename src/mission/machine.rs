@@ -5,13 +5,13 @@
 //! The vehicle never flies a stale plan: each upload holds the dives up to the next decision
 //! point only, so at a decision point the vehicle waits at the surface for the decision.
 
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 
 use crate::plan::Dive;
 use crate::policy::{Choice, PolicyConfig};
 
 /// Where a flown dive came from.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "lowercase")]
 pub enum Source {
     Initial,
@@ -19,7 +19,7 @@ pub enum Source {
 }
 
 /// A dive in flight order, flown or to fly.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct MissionDive {
     pub start: [f64; 2],
     pub end: [f64; 2],
@@ -36,13 +36,15 @@ impl MissionDive {
 }
 
 /// What the machine is doing.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum Phase {
     WaitingAutopilot,
     Uploading,
     /// Uploaded and started; waiting for the dives of the batch to end at the surface.
     Diving,
+    /// Restarted with a batch in flight: reading back whether the autopilot still flies it.
+    Resuming,
     /// At a decision point: waiting for the worker's decision (and plan).
     Deciding,
     /// An upload failed; waiting to try again.
@@ -106,6 +108,9 @@ pub enum Action {
     },
     /// The autopilot came back after a loss: ask whether it still holds upload `upload`.
     CheckMission { upload: u32 },
+    /// After a restart the autopilot was found flying upload `upload`: follow it (its
+    /// progress reports refer to our mission, so "complete" can be trusted at once).
+    Adopt { upload: u32 },
     /// Arm a wake-up (a [`Event::Tick`]) after this many ms.
     Wake { after_ms: u64 },
     /// Tell the operator (STATUSTEXT) and the log.
@@ -128,6 +133,21 @@ pub struct Settings {
     pub dive_slack_ms: u64,
 }
 
+/// What a restart needs to carry on: journaled after every change, restored by
+/// [`Machine::restore`].
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Saved {
+    pub phase: Phase,
+    pub flown: Vec<MissionDive>,
+    pub pending: Vec<MissionDive>,
+    pub upload: u32,
+    pub batch: Vec<MissionDive>,
+    pub batch_done: usize,
+    pub plans: u32,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub status: Option<String>,
+}
+
 /// The mission state machine.
 #[derive(Debug, Clone)]
 pub struct Machine {
@@ -148,6 +168,9 @@ pub struct Machine {
     status: Option<String>,
     /// The surfacing deadline armed while diving: (upload, dives of it done, deadlines missed).
     watch: Option<(u32, usize, u32)>,
+    /// Restored at a decision point whose decision was not taken: decide once the autopilot
+    /// is found.
+    decide_on_found: bool,
 }
 
 impl Machine {
@@ -177,21 +200,53 @@ impl Machine {
             plans: 0,
             status: None,
             watch: None,
+            decide_on_found: false,
         }
     }
 
-    /// Resume after a restart with `flown` dives already in the map (recovery).
-    pub fn resume(s: Settings, flown: Vec<MissionDive>, pending: Vec<MissionDive>) -> Self {
+    /// The state to journal (see [`Saved`]).
+    pub fn saved(&self) -> Saved {
+        Saved {
+            phase: self.phase,
+            flown: self.flown.clone(),
+            pending: self.pending.clone(),
+            upload: self.upload,
+            batch: self.batch.clone(),
+            batch_done: self.batch_done,
+            plans: self.plans,
+            status: self.status.clone(),
+        }
+    }
+
+    /// Carry on after a restart from the last journaled state. Dives flown stay flown (the
+    /// budget counts them); a batch that was uploading or in flight is checked against what
+    /// the autopilot holds once it is found — followed if it still flies it, uploaded again
+    /// otherwise; a decision that was pending is taken again; a finished mission stays
+    /// finished.
+    pub fn restore(s: Settings, saved: Saved) -> Self {
         let mut m = Machine::new(s);
-        m.plans = flown
-            .iter()
-            .chain(&pending)
-            .filter_map(|d| d.plan_id)
-            .max()
-            .unwrap_or(0);
-        m.flown = flown;
-        m.pending = pending;
+        m.flown = saved.flown;
+        m.pending = saved.pending;
+        m.upload = saved.upload;
+        m.plans = saved.plans;
+        match saved.phase {
+            Phase::Done => {
+                m.phase = Phase::Done;
+                m.status = saved.status.or_else(|| Some("completed".into()));
+            }
+            Phase::Uploading | Phase::RetryWait | Phase::Diving | Phase::Resuming => {
+                m.batch = saved.batch[saved.batch_done.min(saved.batch.len())..].to_vec();
+            }
+            Phase::Deciding => m.decide_on_found = true,
+            Phase::WaitingAutopilot => {}
+        }
         m
+    }
+
+    /// Whether a restored batch waits to be checked against the autopilot (its id and dives).
+    pub fn resumed_batch(&self) -> Option<(u32, &[MissionDive])> {
+        (self.phase == Phase::WaitingAutopilot && !self.batch.is_empty())
+            .then_some((self.upload, &self.batch[..]))
     }
 
     pub fn phase(&self) -> Phase {
@@ -237,6 +292,22 @@ impl Machine {
             Event::AutopilotFound => {
                 let was_lost = std::mem::replace(&mut self.lost, false);
                 match self.phase {
+                    Phase::WaitingAutopilot if !self.batch.is_empty() => {
+                        self.phase = Phase::Resuming;
+                        vec![
+                            Action::Say(format!(
+                                "resuming: does the autopilot still fly upload {}?",
+                                self.upload
+                            )),
+                            Action::CheckMission {
+                                upload: self.upload,
+                            },
+                        ]
+                    }
+                    Phase::WaitingAutopilot if self.decide_on_found => {
+                        self.decide_on_found = false;
+                        self.decide()
+                    }
                     Phase::WaitingAutopilot => self.next_batch(),
                     Phase::Diving if was_lost => vec![Action::CheckMission {
                         upload: self.upload,
@@ -248,7 +319,32 @@ impl Machine {
                 upload,
                 holds_mission,
             } => {
-                if upload != self.upload || self.phase != Phase::Diving || holds_mission {
+                if upload != self.upload {
+                    return vec![];
+                }
+                if self.phase == Phase::Resuming {
+                    if holds_mission {
+                        self.phase = Phase::Diving;
+                        self.batch_done = 0;
+                        return vec![
+                            Action::Say(format!(
+                                "resumed: the autopilot flies upload {upload}; following it"
+                            )),
+                            Action::Adopt { upload },
+                            self.arm_watch(0),
+                        ];
+                    }
+                    let mut p = std::mem::take(&mut self.batch);
+                    p.append(&mut self.pending);
+                    self.pending = p;
+                    let mut a = vec![Action::Say(format!(
+                        "resuming: the autopilot does not hold upload {upload}; uploading the {} dive(s) again",
+                        self.pending.len().min(self.s.budget - self.flown.len())
+                    ))];
+                    a.extend(self.next_batch());
+                    return a;
+                }
+                if self.phase != Phase::Diving || holds_mission {
                     return vec![];
                 }
                 // The autopilot came back without our mission (a reboot): fly what is left
@@ -381,20 +477,29 @@ impl Machine {
             .policy
             .is_decision_point(done, initial, self.s.budget)
         {
-            self.gen += 1;
-            self.phase = Phase::Deciding;
-            out.push(Action::Decide {
-                gen: self.gen,
-                done,
-                first: self.plans == 0,
-                kept: self.pending.iter().map(MissionDive::dive).collect(),
-                to_plan: self.s.budget - done,
-                flown: self.flown.iter().map(MissionDive::dive).collect(),
-            });
+            out.extend(self.decide());
         } else {
             out.extend(self.next_batch());
         }
         out
+    }
+
+    /// At a decision point: ask the worker.
+    fn decide(&mut self) -> Vec<Action> {
+        let done = self.flown.len();
+        if done >= self.s.budget {
+            return self.finish("completed");
+        }
+        self.gen += 1;
+        self.phase = Phase::Deciding;
+        vec![Action::Decide {
+            gen: self.gen,
+            done,
+            first: self.plans == 0,
+            kept: self.pending.iter().map(MissionDive::dive).collect(),
+            to_plan: self.s.budget - done,
+            flown: self.flown.iter().map(MissionDive::dive).collect(),
+        }]
     }
 
     /// How long the rest of the batch may take: twice its flying time (transits included,

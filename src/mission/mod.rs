@@ -5,4 +5,4 @@ pub mod config;
 pub mod machine;
 
 pub use config::{initial_lines, MissionConfig, PortsConfig, PortsFile};
-pub use machine::{Action, Event, Machine, Phase, Source};
+pub use machine::{Action, Event, Machine, Phase, Saved, Source};

@@ -455,4 +455,3 @@ fn ardusub_behaviour_refuses_while_booting_needs_arming_and_a_position() {
         }
     }
 }
-

@@ -11,14 +11,14 @@ use bathyplan::grid::{AscGrid, GridMap};
 use crate::common::{bathyplan, LIVENESS};
 
 /// A simulator with its ports file written; SIGTERM (then kill) when dropped.
-struct Sim {
+pub(crate) struct Sim {
     child: Child,
-    ports: PathBuf,
-    truth: PathBuf,
+    pub(crate) ports: PathBuf,
+    pub(crate) truth: PathBuf,
 }
 
 impl Sim {
-    fn start(dir: &Path, scenario: &str, extra: &[&str]) -> Sim {
+    pub(crate) fn start(dir: &Path, scenario: &str, extra: &[&str]) -> Sim {
         let ports = dir.join("ports.toml");
         let truth = dir.join("truth");
         let scenario = if Path::new(scenario).is_absolute() {
@@ -66,7 +66,7 @@ impl Drop for Sim {
 }
 
 /// Run `cmd` to its end within [`LIVENESS`] (killed after): exit success, stdout, stderr.
-fn run_bounded(cmd: &mut Command) -> (bool, String, String) {
+pub(crate) fn run_bounded(cmd: &mut Command) -> (bool, String, String) {
     let mut child = cmd
         .stdout(Stdio::piped())
         .stderr(Stdio::piped())
@@ -100,7 +100,13 @@ fn run_bounded(cmd: &mut Command) -> (bool, String, String) {
     (status.is_some_and(|s| s.success()), o, e)
 }
 
-fn config(dir: &Path, policy: &str, budget: usize, initial: usize, extra: &str) -> PathBuf {
+pub(crate) fn config(
+    dir: &Path,
+    policy: &str,
+    budget: usize,
+    initial: usize,
+    extra: &str,
+) -> PathBuf {
     let p = dir.join("bathyplan.toml");
     std::fs::write(
         &p,
@@ -116,7 +122,7 @@ fn config(dir: &Path, policy: &str, budget: usize, initial: usize, extra: &str) 
 }
 
 /// RMSE of the map against the simulator's bed, and of the flat guess (the mean depth).
-fn rmse_against_truth(map: &GridMap, bed: &AscGrid) -> (f64, f64) {
+pub(crate) fn rmse_against_truth(map: &GridMap, bed: &AscGrid) -> (f64, f64) {
     let mut pairs = vec![];
     for k in 0..map.grid.len() {
         let (x, y) = map.grid.centre_of(k);
@@ -133,12 +139,12 @@ fn rmse_against_truth(map: &GridMap, bed: &AscGrid) -> (f64, f64) {
     (rmse, flat)
 }
 
-struct Flown {
-    mission: serde_json::Value,
+pub(crate) struct Flown {
+    pub(crate) mission: serde_json::Value,
     decisions: Vec<serde_json::Value>,
-    rmse: f64,
-    flat: f64,
-    stderr: String,
+    pub(crate) rmse: f64,
+    pub(crate) flat: f64,
+    pub(crate) stderr: String,
 }
 
 fn fly(scenario: &str, policy: &str, budget: usize, initial: usize, sim_extra: &[&str]) -> Flown {
@@ -146,7 +152,7 @@ fn fly(scenario: &str, policy: &str, budget: usize, initial: usize, sim_extra: &
     fly_in(tmp.path(), scenario, policy, budget, initial, sim_extra, "")
 }
 
-fn fly_in(
+pub(crate) fn fly_in(
     dir: &Path,
     scenario: &str,
     policy: &str,
@@ -215,7 +221,7 @@ fn fly_in(
     }
 }
 
-fn dives(m: &serde_json::Value) -> Vec<(String, [f64; 4])> {
+pub(crate) fn dives(m: &serde_json::Value) -> Vec<(String, [f64; 4])> {
     m["dives"]
         .as_array()
         .unwrap()

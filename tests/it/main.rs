@@ -10,4 +10,5 @@ mod map;
 mod plan;
 mod proto;
 mod recon;
+mod recovery;
 mod sim;
