@@ -399,3 +399,92 @@ fn a_surfacing_never_heard_gets_a_read_back_then_ends_the_mission() {
     assert_eq!(m.phase(), Phase::Done);
     assert_eq!(m.flown().len(), 1);
 }
+
+/// A restart carries on from the journaled state: a batch in flight is read back and followed
+/// (no upload) or uploaded again (lost), a pending decision is taken again, flown dives stay
+/// flown and the budget counts them.
+#[test]
+fn a_restored_machine_follows_or_reuploads_its_batch_and_redecides() {
+    let mut m = Machine::new(settings(PolicyKind::Preplanned, 0, 3, 5));
+    m.handle(Event::AutopilotFound);
+    m.handle(Event::Uploaded {
+        upload: 1,
+        result: Ok(()),
+    });
+    m.handle(Event::Surfaced {
+        upload: 1,
+        index: 0,
+    });
+    let saved = m.saved();
+    let json = serde_json::to_string(&saved).unwrap();
+    let back: Saved = serde_json::from_str(&json).unwrap();
+    assert_eq!(back, saved);
+    for holds in [true, false] {
+        let mut r = Machine::restore(settings(PolicyKind::Preplanned, 0, 3, 5), back.clone());
+        assert_eq!(r.flown().len(), 1);
+        assert_eq!(r.resumed_batch().map(|(u, d)| (u, d.len())), Some((1, 2)));
+        let a = r.handle(Event::AutopilotFound);
+        assert!(a.contains(&Action::CheckMission { upload: 1 }), "{a:?}");
+        assert_eq!(r.phase(), Phase::Resuming);
+        let a = r.handle(Event::MissionCheck {
+            upload: 1,
+            holds_mission: holds,
+        });
+        if holds {
+            assert!(a.contains(&Action::Adopt { upload: 1 }), "{a:?}");
+            assert_eq!(r.phase(), Phase::Diving);
+            // The autopilot's own progress: dive 2 of the restored batch (index 0) ends.
+            let a = r.handle(Event::Surfaced {
+                upload: 1,
+                index: 0,
+            });
+            assert_eq!(a, vec![Action::Snapshot { done: 2 }]);
+        } else {
+            // Uploaded again as upload 2: the two dives left, nothing flown twice.
+            assert!(
+                a.iter()
+                    .any(|x| matches!(x, Action::Upload { upload: 2, dives } if dives.len() == 2)),
+                "{a:?}"
+            );
+            assert_eq!(r.flown().len(), 1);
+        }
+    }
+    // Restored at a decision point: the decision is asked for again once the autopilot is found.
+    let mut d = Machine::new(settings(PolicyKind::Replan, 0, 1, 3));
+    d.handle(Event::AutopilotFound);
+    d.handle(Event::Uploaded {
+        upload: 1,
+        result: Ok(()),
+    });
+    d.handle(Event::Surfaced {
+        upload: 1,
+        index: 0,
+    });
+    assert_eq!(d.phase(), Phase::Deciding);
+    let mut r = Machine::restore(settings(PolicyKind::Replan, 0, 1, 3), d.saved());
+    let a = r.handle(Event::AutopilotFound);
+    assert!(
+        matches!(
+            &a[..],
+            [Action::Decide {
+                done: 1,
+                to_plan: 2,
+                ..
+            }]
+        ),
+        "{a:?}"
+    );
+    // A finished mission stays finished.
+    let mut f = Machine::new(settings(PolicyKind::Preplanned, 0, 1, 1));
+    f.handle(Event::AutopilotFound);
+    f.handle(Event::Uploaded {
+        upload: 1,
+        result: Ok(()),
+    });
+    f.handle(Event::Surfaced {
+        upload: 1,
+        index: 0,
+    });
+    let r = Machine::restore(settings(PolicyKind::Preplanned, 0, 1, 1), f.saved());
+    assert_eq!((r.phase(), r.status()), (Phase::Done, Some("completed")));
+}
