@@ -54,6 +54,8 @@
 //!   machine ([`mission::machine`]).
 //! - [`daemon`]: `bathyplan run` — sensor readers, link session, worker thread, event loop,
 //!   state directory, systemd notify/watchdog.
+//! - [`demo`]: `bathyplan demo` — a whole mission (simulator + daemon) compared with the
+//!   lawnmower and overlap patterns, its report and summary.
 //! - [`journal`]: the CRC-framed append-only journal of port bytes and daemon events.
 //! - [`experiment`], [`report`]: the paper's experiments through the pipeline, and figures.
 //! - [`config`]: the TOML configuration file, validated on load.
@@ -82,6 +84,7 @@ pub mod cli;
 pub mod config;
 pub mod csvtext;
 pub mod daemon;
+pub mod demo;
 pub mod error;
 pub mod experiment;
 pub mod formats;

@@ -10,6 +10,7 @@ use clap::{Parser, Subcommand};
 use crate::config::Config;
 
 pub mod decode;
+pub mod demo;
 pub mod evaluate;
 pub mod experiment;
 pub mod map;
@@ -49,6 +50,9 @@ pub struct Cli {
 #[derive(Debug, Subcommand)]
 #[allow(clippy::large_enum_variant)] // parsed once; boxing buys nothing
 pub enum Command {
+    /// A whole adaptive mission (simulator + onboard daemon) on a built-in lakebed, compared
+    /// with the lawnmower; writes DIR/report.html and prints a summary. Start here.
+    Demo(demo::Args),
     /// Build a Gaussian-process depth map (mean and variance on a grid) from depth points.
     Map(map::Args),
     /// Choose the next dives that reduce the map's variance most, within a budget.
@@ -110,6 +114,7 @@ pub fn load_config(path: Option<&PathBuf>) -> anyhow::Result<Config> {
 fn run(cli: Cli) -> anyhow::Result<()> {
     let cfg = load_config(cli.config.as_ref())?;
     match cli.command {
+        Command::Demo(a) => demo::run(a, &cfg),
         Command::Map(a) => map::run(a, &cfg),
         Command::Plan(a) => plan::run(a, &cfg),
         Command::Evaluate(a) => evaluate::run(a, &cfg),

@@ -3,6 +3,7 @@
 mod common;
 mod daemon;
 mod decode;
+mod demo;
 mod experiment;
 mod hil;
 mod link;
