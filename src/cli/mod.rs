@@ -50,8 +50,8 @@ pub struct Cli {
 #[derive(Debug, Subcommand)]
 #[allow(clippy::large_enum_variant)] // parsed once; boxing buys nothing
 pub enum Command {
-    /// A whole adaptive mission (simulator + onboard daemon) on a built-in lakebed, compared
-    /// with the lawnmower; writes DIR/report.html and prints a summary. Start here.
+    /// Start here: a whole adaptive mission (simulator + onboard daemon) on the paper-like
+    /// lakebed, compared with the lawnmower; writes DIR/report.html and a five-line summary.
     Demo(demo::Args),
     /// Build a Gaussian-process depth map (mean and variance on a grid) from depth points.
     Map(map::Args),
