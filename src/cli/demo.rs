@@ -123,7 +123,8 @@ pub fn run(args: Args, cfg: &Config) -> anyhow::Result<()> {
                 state.display()
             );
         }
-        pb.set_message("comparison: the mission's dives under the common model");
+        pb.set_position(flown.len() as u64);
+        pb.set_message("comparing with lawnmower and overlap");
         let _ = tx.send(flown.clone());
         let map_path = state.join("map.csv");
         let map = GridMap::read_csv(&map_path)?;
@@ -222,7 +223,7 @@ fn clear_previous(dir: &Path, marker: &str) -> anyhow::Result<()> {
 
 fn progress(budget: usize) -> ProgressBar {
     let pb = ProgressBar::with_draw_target(Some(budget as u64), ProgressDrawTarget::stderr());
-    if let Ok(style) = ProgressStyle::with_template("{spinner} {elapsed:>4} [{bar:20}] {msg}") {
+    if let Ok(style) = ProgressStyle::with_template("{spinner} {elapsed:>4} [{bar:12}] {msg}") {
         pb.set_style(style.progress_chars("=> "));
     }
     pb.enable_steady_tick(Duration::from_millis(200));
@@ -245,16 +246,16 @@ fn status_line(st: &serde_json::Value) -> (u64, String) {
     let k = (flown + 1).min(budget.max(1));
     let what = match st["phase"].as_str().unwrap_or("") {
         "waiting_autopilot" => "waiting for the autopilot".to_string(),
-        "uploading" => format!("dive {k} of {budget}: uploading the mission"),
-        "diving" => format!("dive {k} of {budget}: diving, mapping"),
-        "deciding" => format!("dive {flown} of {budget} surfaced: map, hyperparameters, plan"),
+        "uploading" => format!("dive {k} of {budget}: uploading"),
+        "diving" => format!("dive {k} of {budget}: diving"),
+        "deciding" => format!("dive {flown} of {budget} done: map, learn, plan"),
         "retry_wait" => format!("dive {k} of {budget}: upload failed, retrying"),
         "done" => "mission over".to_string(),
         other => other.to_string(),
     };
     let tv = st["total_variance"]
         .as_f64()
-        .map(|v| format!("; total variance {v:.1} m⁴"))
+        .map(|v| format!(" · variance {v:.0} m⁴"))
         .unwrap_or_default();
     (flown, format!("{what}{tv}"))
 }
@@ -371,16 +372,10 @@ mod tests {
         let st = serde_json::json!({"phase": "diving", "dives_flown": 2, "budget": 6, "total_variance": 12.34});
         assert_eq!(
             status_line(&st),
-            (
-                2,
-                "dive 3 of 6: diving, mapping; total variance 12.3 m⁴".into()
-            )
+            (2, "dive 3 of 6: diving · variance 12 m⁴".into())
         );
         let st = serde_json::json!({"phase": "deciding", "dives_flown": 3, "budget": 6});
-        assert_eq!(
-            status_line(&st).1,
-            "dive 3 of 6 surfaced: map, hyperparameters, plan"
-        );
+        assert_eq!(status_line(&st).1, "dive 3 of 6 done: map, learn, plan");
     }
 
     #[test]
