@@ -358,7 +358,8 @@ pub async fn run(
     notify.ready();
     notify.status("waiting for the autopilot");
     // A worker busy with one job longer than this is stuck: no more watchdog pings.
-    let stuck_after = Duration::from_secs_f64(30.0 + 4.0 * m.plan_time_limit_s);
+    let stuck_after =
+        Duration::from_secs_f64(m.worker_stuck_s.unwrap_or(30.0 + 4.0 * m.plan_time_limit_s));
     tracing::info!(
         policy = %policy,
         budget = m.budget,

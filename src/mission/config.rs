@@ -45,6 +45,10 @@ pub struct MissionConfig {
     /// plus this many seconds gets the autopilot's mission read back; after a second such
     /// wait the mission ends with the reason. Guards against a surfacing never heard.
     pub dive_slack_s: f64,
+    /// The worker counts as stuck (no more systemd watchdog pings, so the service is
+    /// restarted) once one job has run this long, s. Unset: 30 s + 4 × `plan_time_limit_s`.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub worker_stuck_s: Option<f64>,
 }
 
 impl Default for MissionConfig {
@@ -64,6 +68,7 @@ impl Default for MissionConfig {
             upload_attempts: 5,
             upload_retry_s: 2.0,
             dive_slack_s: 600.0,
+            worker_stuck_s: None,
         }
     }
 }
@@ -111,6 +116,9 @@ impl MissionConfig {
         positive("mission.plan_time_limit_s", self.plan_time_limit_s)?;
         positive("mission.upload_retry_s", self.upload_retry_s)?;
         positive("mission.dive_slack_s", self.dive_slack_s)?;
+        if let Some(v) = self.worker_stuck_s {
+            positive("mission.worker_stuck_s", v)?;
+        }
         if self.learn_points < 3 {
             return Err(format!(
                 "mission.learn_points: must be at least 3, got {}",

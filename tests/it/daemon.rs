@@ -361,6 +361,91 @@ fn daemon_completes_through_a_faulty_link_and_an_autopilot_reboot() {
     );
 }
 
+/// systemd's notify protocol against a fake `NOTIFY_SOCKET`: `EXTEND_TIMEOUT_USEC` while the
+/// journal is recovered, then `READY=1`, `STATUS=` lines and `WATCHDOG=1` every second — and
+/// no `WATCHDOG=1` while the worker is busy with one job longer than `mission.worker_stuck_s`
+/// (here learning on 3,000 points against a 1 s limit), so a stuck worker would get the service
+/// restarted.
+#[test]
+fn watchdog_pings_stop_while_the_worker_is_stuck() {
+    use std::os::unix::net::UnixDatagram;
+    let tmp = tempfile::tempdir().unwrap();
+    let dir = tmp.path();
+    let sock_path = dir.join("notify.sock");
+    let sock = UnixDatagram::bind(&sock_path).unwrap();
+    let sim = Sim::start(dir, "paper-site.toml", &[]);
+    let cfg = dir.join("notify.toml");
+    std::fs::write(
+        &cfg,
+        "[mission]\nbounds = [0.0, 0.0, 100.0, 50.0]\nbudget = 3\ninitial_dives = 2\n\
+         learn_points = 3000\nworker_stuck_s = 1.0\n\
+         [policy]\nkind = \"replan\"\n[plan]\ndive_length = 80.0\n[map]\nlearn_points = 3000\n\
+         [link]\nheartbeat_wait_s = 30.0\n",
+    )
+    .unwrap();
+    let reader = std::thread::spawn(move || {
+        let mut got = vec![];
+        let mut buf = [0u8; 512];
+        sock.set_read_timeout(Some(std::time::Duration::from_secs(60)))
+            .unwrap();
+        while let Ok(n) = sock.recv(&mut buf) {
+            let msg = String::from_utf8_lossy(&buf[..n]).to_string();
+            let end = msg == "STOPPING=1";
+            got.push((Instant::now(), msg));
+            if end {
+                break;
+            }
+        }
+        got
+    });
+    let (ok, _, err) = run_bounded(
+        bathyplan()
+            .env("NOTIFY_SOCKET", &sock_path)
+            .env("WATCHDOG_USEC", "3000000")
+            .arg("--config")
+            .arg(&cfg)
+            .args(["-v", "run", "--ports"])
+            .arg(&sim.ports)
+            .arg("--state")
+            .arg(dir.join("state"))
+            .args(["--origin", "45.5,-73.6", "--exit-when-done"]),
+    );
+    assert!(ok, "{err}");
+    drop(sim);
+    let got = reader.join().unwrap();
+    let pos = |p: &str| got.iter().position(|(_, m)| m.starts_with(p));
+    let ready = pos("READY=1").expect("READY=1 sent");
+    let extend = pos("EXTEND_TIMEOUT_USEC=").expect("EXTEND_TIMEOUT_USEC sent");
+    assert!(extend < ready, "extend the start timeout before READY");
+    assert!(pos("WATCHDOG=1").is_some_and(|w| w > ready), "{got:?}");
+    assert!(pos("STATUS=").is_some());
+    let pings: Vec<Instant> = got
+        .iter()
+        .filter(|(_, m)| m == "WATCHDOG=1")
+        .map(|(t, _)| *t)
+        .collect();
+    let gaps: Vec<f64> = pings
+        .windows(2)
+        .map(|w| (w[1] - w[0]).as_secs_f64())
+        .collect();
+    let longest = gaps.iter().cloned().fold(0.0, f64::max);
+    let typical = {
+        let mut g = gaps.clone();
+        g.sort_by(f64::total_cmp);
+        g[g.len() / 2]
+    };
+    println!(
+        "watchdog: {} pings, typical gap {typical:.2} s, longest {longest:.2} s (learning on 3,000 points)",
+        pings.len()
+    );
+    assert!(err.contains("the worker thread is stuck"), "{err}");
+    assert!((0.8..1.3).contains(&typical), "{gaps:?}");
+    assert!(
+        longest >= 2.5,
+        "pings went on while the worker was stuck: {gaps:?}"
+    );
+}
+
 /// The autopilot goes silent for 30 s (wall clock: 1,200 s simulated at the sim's 40×) early
 /// in the first batch and comes back still holding our mission, its dives flown meanwhile
 /// unheard: the daemon notices the loss, reads the mission back when it returns, keeps it
