@@ -280,15 +280,21 @@ impl ExactGp {
     /// Gradient of the log marginal likelihood in `[ln σf, ln σn, ln ℓ1, …]` (the prior mean
     /// held fixed): `½ tr((ααᵀ − K⁻¹) ∂K/∂θ)`.
     pub fn lml_gradient(&self) -> Vec<f64> {
+        self.lml_gradient_threads(self.threads)
+    }
+
+    /// [`ExactGp::lml_gradient`] on `threads` threads (the result does not depend on it).
+    pub fn lml_gradient_threads(&self, threads: usize) -> Vec<f64> {
+        let threads = threads.max(1);
         let n = self.data.len();
         let d = self.kern.dim();
         // Lower triangle of K⁻¹, column-major.
-        let kinv = dense::inverse_from_cholesky(&self.l, n, self.threads);
+        let kinv = dense::inverse_from_cholesky(&self.l, n, threads);
         let sn2 = self.hyper.noise_std * self.hyper.noise_std;
         // Per column j, its share of the trace sum; columns spread over the threads.
         let mut parts = vec![vec![0.0; 2 + d]; n];
         let items: Vec<_> = parts.iter_mut().enumerate().collect();
-        spread(items, self.threads, |(j, g)| {
+        spread(items, threads, |(j, g)| {
             let mut dls = vec![0.0; d];
             let col = &kinv[j * n..(j + 1) * n];
             for (i, kinv_ij) in col.iter().enumerate().skip(j) {

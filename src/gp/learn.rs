@@ -103,80 +103,192 @@ pub fn learn(data: &TrainingSet, opts: &LearnOptions) -> Result<Hyper, GpError> 
         );
     }
 
-    let mut best: Option<(f64, Vec<f64>)> = None;
+    // Every start gets a short screening run on the composite objective; the best one runs
+    // on to convergence. Restarts guard against a poor basin, not against a few nats, so
+    // they need not all be converged.
+    let mut best: Option<Run> = None;
     for (s, th0) in starts.iter().enumerate() {
-        let Some((l, th)) = maximise(&objective, th0, &bounds, 60) else {
+        let Some(run) = maximise(
+            &objective,
+            th0,
+            &bounds,
+            SCREEN_ITERATIONS,
+            Vec::new(),
+            TOLERANCE,
+        ) else {
             tracing::debug!(start = s, "start failed to evaluate");
             continue;
         };
-        tracing::debug!(start = s, objective = l, ?th, "learning start done");
-        if best.as_ref().is_none_or(|(b, _)| l > *b) {
-            best = Some((l, th));
+        tracing::debug!(
+            start = s,
+            objective = run.value,
+            evals = run.evals,
+            "learning start screened"
+        );
+        if best.as_ref().is_none_or(|b| run.value > b.value) {
+            best = Some(run);
         }
     }
-    let (composite, mut th) = best.ok_or_else(|| {
+    let best = best.ok_or_else(|| {
         GpError::Invalid("the likelihood could not be evaluated at any optimiser start".into())
     })?;
-    // The composite optimum is near, not at, the exact one: polish on the exact LML of the
-    // whole subsample (one factorisation of at most `learn_points` per step).
-    let exact = Objective {
-        blocks: vec![sub.clone()],
-        mean,
-        dim,
+    let best = if best.converged {
+        best
+    } else {
+        let th = best.theta.clone();
+        maximise(
+            &objective,
+            &th,
+            &bounds,
+            COMPOSITE_ITERATIONS,
+            best.history.clone(),
+            TOLERANCE,
+        )
+        .filter(|r| r.value >= best.value)
+        .unwrap_or(best)
     };
+    tracing::debug!(
+        objective = best.value,
+        evals = best.evals,
+        "composite optimum"
+    );
+    let composite = best.value;
+    let mut th = best.theta.clone();
+    let mut lml = None;
+    // The composite optimum is near, not at, the exact one: polish on the exact LML of the
+    // whole subsample (one factorisation of at most `learn_points` per trial point). The
+    // composite run's curvature pairs seed the quasi-Newton model, so the first exact step
+    // is already a Newton-like one and few steps are needed.
     if objective.blocks.len() > 1 {
-        if let Some((l, t)) = maximise(&exact, &th, &bounds, POLISH_ITERATIONS) {
-            tracing::debug!(composite, exact = l, "polished on the exact likelihood");
-            th = t;
+        let exact = Objective {
+            blocks: vec![sub.clone()],
+            mean,
+            dim,
+        };
+        if let Some(r) = maximise(
+            &exact,
+            &th,
+            &bounds,
+            POLISH_ITERATIONS,
+            best.history,
+            POLISH_TOLERANCE,
+        ) {
+            tracing::debug!(
+                composite,
+                exact = r.value,
+                evals = r.evals,
+                "polished on the exact likelihood"
+            );
+            th = r.theta;
+            lml = Some(r.value);
         }
+    } else {
+        lml = Some(composite);
     }
-    let lml = exact
-        .eval_value(&th)
-        .ok_or(GpError::NonFinite("log marginal likelihood"))?;
+    let lml = match lml {
+        Some(l) => l,
+        None => Objective {
+            blocks: vec![sub.clone()],
+            mean,
+            dim,
+        }
+        .value(&th)
+        .ok_or(GpError::NonFinite("log marginal likelihood"))?,
+    };
     let mut h = Hyper::from_log(&th);
     h.log_marginal_likelihood = Some(lml);
     tracing::info!(?h, points = sub.len(), composite, "learned hyperparameters");
     Ok(h)
 }
 
+/// L-BFGS steps of each start's screening run on the composite objective.
+pub const SCREEN_ITERATIONS: usize = 12;
+/// Further steps of the best start on the composite objective.
+pub const COMPOSITE_ITERATIONS: usize = 60;
 /// Steps of the exact-likelihood polish after the composite optimisation.
 pub const POLISH_ITERATIONS: usize = 8;
+/// The composite runs stop when a step gains (or the quasi-Newton model predicts) less than
+/// this, nats.
+pub const TOLERANCE: f64 = 0.01;
+/// The exact polish stops when a step gains, or the quasi-Newton model predicts, less than
+/// this, nats: the learner must be within a nat of the exact optimum, each step costs a
+/// factorisation and an inverse of `learn_points`, and near the optimum the gains shrink
+/// geometrically (ratio about ⅓ measured), so what is left is about this much.
+pub const POLISH_TOLERANCE: f64 = 0.2;
+
+/// One optimiser run, in log coordinates.
+struct Run {
+    value: f64,
+    theta: Vec<f64>,
+    /// The final L-BFGS curvature pairs (unbounded coordinates), to warm-start another run.
+    history: History,
+    converged: bool,
+    evals: usize,
+}
 
 /// Maximise `obj` from `th0` (log coordinates) inside `bounds` by L-BFGS through a sigmoid
-/// map; the best value and point.
+/// map, the quasi-Newton model seeded with `history`.
 fn maximise(
     obj: &Objective,
     th0: &[f64],
     bounds: &[(f64, f64)],
     iterations: usize,
-) -> Option<(f64, Vec<f64>)> {
-    let to_theta = |u: &[f64]| -> Vec<f64> {
-        u.iter()
-            .zip(bounds)
-            .map(|(&v, &(lo, hi))| lo + (hi - lo) * sigmoid(v))
-            .collect()
-    };
+    history: History,
+    tol: f64,
+) -> Option<Run> {
     let u0: Vec<f64> = th0
         .iter()
         .zip(bounds)
         .map(|(&t, &(lo, hi))| to_unbounded(t, lo, hi))
         .collect();
-    let f = |u: &[f64]| -> Option<(f64, Vec<f64>)> {
-        let (l, g) = obj.eval(&to_theta(u))?;
+    let p = Bounded { obj, bounds };
+    let r = lbfgs(&p, u0, iterations, history, tol)?;
+    Some(Run {
+        value: -r.value,
+        theta: p.theta(&r.x),
+        history: r.history,
+        converged: r.converged,
+        evals: r.evals,
+    })
+}
+
+/// `−obj` in unbounded coordinates `u` (θ = lo + (hi − lo)·sigmoid(u)), for the minimiser.
+struct Bounded<'a> {
+    obj: &'a Objective,
+    bounds: &'a [(f64, f64)],
+}
+
+impl Bounded<'_> {
+    fn theta(&self, u: &[f64]) -> Vec<f64> {
+        u.iter()
+            .zip(self.bounds)
+            .map(|(&v, &(lo, hi))| lo + (hi - lo) * sigmoid(v))
+            .collect()
+    }
+}
+
+impl Problem for Bounded<'_> {
+    type Fit = Vec<ExactGp>;
+
+    fn value(&self, u: &[f64]) -> Option<(f64, Self::Fit)> {
+        let (l, fits) = self.obj.fit(&self.theta(u))?;
+        Some((-l, fits))
+    }
+
+    fn gradient(&self, u: &[f64], fits: Self::Fit) -> Option<Vec<f64>> {
+        let g = self.obj.gradient(&fits)?;
         // Chain rule through the sigmoid; minimise −LML.
-        let gu = u
-            .iter()
-            .zip(bounds)
-            .zip(&g)
-            .map(|((&v, &(lo, hi)), &gt)| {
-                let s = sigmoid(v);
-                -gt * (hi - lo) * s * (1.0 - s)
-            })
-            .collect();
-        Some((-l, gu))
-    };
-    let (fu, u) = lbfgs(f, u0, iterations)?;
-    Some((-fu, to_theta(&u)))
+        Some(
+            u.iter()
+                .zip(self.bounds)
+                .zip(&g)
+                .map(|((&v, &(lo, hi)), &gt)| {
+                    let s = sigmoid(v);
+                    -gt * (hi - lo) * s * (1.0 - s)
+                })
+                .collect(),
+        )
+    }
 }
 
 struct Objective {
@@ -186,57 +298,59 @@ struct Objective {
 }
 
 impl Objective {
-    /// Sum over blocks of the exact LML and its log-space gradient; `None` if any block
-    /// cannot be factorised or gives a non-finite value.
-    fn eval(&self, theta: &[f64]) -> Option<(f64, Vec<f64>)> {
-        let h = Hyper::from_log(theta);
+    /// Run `f` on every block (on threads when there are several: small blocks gain
+    /// nothing from threads inside; one large block is threaded inside), in block order.
+    fn per_block<T: Send>(&self, f: impl Fn(usize, usize) -> Option<T> + Sync) -> Option<Vec<T>> {
         let threads = dense::default_threads();
-        let one = |b: &TrainingSet, t: usize| -> Option<(f64, Vec<f64>)> {
-            let gp = ExactGp::fit_threads(&h, b, self.mean, t).ok()?;
-            Some((gp.log_marginal_likelihood(), gp.lml_gradient()))
-        };
-        // One block: its factorisation is threaded. Several: the blocks are (small blocks
-        // gain nothing from threads inside), summed in block order either way.
-        let parts: Vec<Option<(f64, Vec<f64>)>> = if self.blocks.len() == 1 {
-            vec![one(&self.blocks[0], threads)]
-        } else {
-            let t = threads.min(self.blocks.len()).max(1);
-            let mut out: Vec<Option<(f64, Vec<f64>)>> = vec![None; self.blocks.len()];
-            let one = &one;
-            std::thread::scope(|s| {
-                let chunk = self.blocks.len().div_ceil(t);
-                for (bs, os) in self.blocks.chunks(chunk).zip(out.chunks_mut(chunk)) {
-                    s.spawn(move || {
-                        for (b, o) in bs.iter().zip(os.iter_mut()) {
-                            *o = one(b, 1);
-                        }
-                    });
-                }
-            });
-            out
-        };
-        let mut l = 0.0;
+        let n = self.blocks.len();
+        if n == 1 {
+            return Some(vec![f(0, threads)?]);
+        }
+        let t = threads.min(n).max(1);
+        let mut out: Vec<Option<T>> = (0..n).map(|_| None).collect();
+        let f = &f;
+        std::thread::scope(|s| {
+            // Interleaved, so blocks of unequal size balance.
+            let mut slots: Vec<Vec<(usize, &mut Option<T>)>> = (0..t).map(|_| Vec::new()).collect();
+            for (b, o) in out.iter_mut().enumerate() {
+                slots[b % t].push((b, o));
+            }
+            for v in slots {
+                s.spawn(move || {
+                    for (b, o) in v {
+                        *o = f(b, 1);
+                    }
+                });
+            }
+        });
+        out.into_iter().collect()
+    }
+
+    /// Every block conditioned at `theta`, and the summed exact LML; `None` if a block cannot
+    /// be factorised or the value is not finite.
+    fn fit(&self, theta: &[f64]) -> Option<(f64, Vec<ExactGp>)> {
+        let h = Hyper::from_log(theta);
+        let fits =
+            self.per_block(|b, t| ExactGp::fit_threads(&h, &self.blocks[b], self.mean, t).ok())?;
+        let l: f64 = fits.iter().map(ExactGp::log_marginal_likelihood).sum();
+        l.is_finite().then_some((l, fits))
+    }
+
+    /// The objective's value only.
+    fn value(&self, theta: &[f64]) -> Option<f64> {
+        self.fit(theta).map(|(l, _)| l)
+    }
+
+    /// Log-space gradient of the summed LML at the fitted blocks.
+    fn gradient(&self, fits: &[ExactGp]) -> Option<Vec<f64>> {
+        let parts = self.per_block(|b, t| Some(fits[b].lml_gradient_threads(t)))?;
         let mut g = vec![0.0; 2 + self.dim];
-        for p in parts {
-            let (lb, gb) = p?;
-            l += lb;
+        for gb in parts {
             for (a, v) in g.iter_mut().zip(gb) {
                 *a += v;
             }
         }
-        (l.is_finite() && g.iter().all(|v| v.is_finite())).then_some((l, g))
-    }
-
-    /// The objective's value only (no gradient: one factorisation per block).
-    fn eval_value(&self, theta: &[f64]) -> Option<f64> {
-        let h = Hyper::from_log(theta);
-        let mut l = 0.0;
-        for b in &self.blocks {
-            l += ExactGp::fit_with_mean(&h, b, self.mean)
-                .ok()?
-                .log_marginal_likelihood();
-        }
-        l.is_finite().then_some(l)
+        g.iter().all(|v| v.is_finite()).then_some(g)
     }
 }
 
@@ -297,17 +411,49 @@ fn to_unbounded(t: f64, lo: f64, hi: f64) -> f64 {
     (s / (1.0 - s)).ln()
 }
 
-/// Minimise `f` (value and gradient; `None` = cannot evaluate there) by L-BFGS with a
-/// backtracking Armijo line search. Returns the best point found.
-pub fn lbfgs<F>(f: F, x0: Vec<f64>, max_iter: usize) -> Option<(f64, Vec<f64>)>
-where
-    F: Fn(&[f64]) -> Option<(f64, Vec<f64>)>,
-{
+/// L-BFGS curvature pairs `(s, y, 1/sᵀy)`, oldest first.
+pub type History = Vec<(Vec<f64>, Vec<f64>, f64)>;
+
+/// A function to minimise, evaluated in two stages so that line-search trials that are
+/// rejected cost only the value: `value` keeps what `gradient` needs.
+pub trait Problem {
+    type Fit;
+    /// Value at `x` (`None`: cannot evaluate there).
+    fn value(&self, x: &[f64]) -> Option<(f64, Self::Fit)>;
+    /// Gradient at `x` from the value's by-products.
+    fn gradient(&self, x: &[f64], fit: Self::Fit) -> Option<Vec<f64>>;
+}
+
+/// Result of [`lbfgs`].
+pub struct Minimum {
+    pub value: f64,
+    pub x: Vec<f64>,
+    /// Curvature pairs at the end (to warm-start a related problem).
+    pub history: History,
+    /// Stopped on the tolerance (not on the iteration budget or a failed line search).
+    pub converged: bool,
+    /// Value evaluations made.
+    pub evals: usize,
+}
+
+/// Minimise `p` by L-BFGS with a backtracking Armijo line search, from `x0` with the
+/// quasi-Newton model seeded by `history`; stops when a step gains, or the model predicts
+/// a gain, below `tol`. Returns the best point found.
+pub fn lbfgs<P: Problem>(
+    p: &P,
+    x0: Vec<f64>,
+    max_iter: usize,
+    mut hist: History,
+    tol: f64,
+) -> Option<Minimum> {
     const M: usize = 6;
     let dot = |a: &[f64], b: &[f64]| a.iter().zip(b).map(|(x, y)| x * y).sum::<f64>();
-    let (mut fx, mut g) = f(&x0)?;
+    let (mut fx, fit) = p.value(&x0)?;
+    let mut evals = 1;
+    let mut g = p.gradient(&x0, fit)?;
     let mut x = x0;
-    let mut hist: Vec<(Vec<f64>, Vec<f64>, f64)> = Vec::new();
+    let mut converged = false;
+    hist.retain(|h| h.0.len() == x.len());
     for _ in 0..max_iter {
         // Two-loop recursion for the quasi-Newton direction.
         let mut q = g.clone();
@@ -333,27 +479,50 @@ where
             hist.clear();
             dir = g.iter().map(|v| -v / dot(&g, &g).sqrt().max(1.0)).collect();
             slope = dot(&g, &dir);
+        } else if !hist.is_empty() && -0.5 * slope < tol {
+            // The quadratic model's whole predicted gain is below the tolerance.
+            converged = true;
+            break;
         }
         let mut step = 1.0;
         let mut accepted = None;
         for _ in 0..20 {
             let xn: Vec<f64> = x.iter().zip(&dir).map(|(a, d)| a + step * d).collect();
-            if let Some((fnew, gnew)) = f(&xn) {
+            evals += 1;
+            if let Some((fnew, fit)) = p.value(&xn) {
                 if fnew <= fx + 1e-4 * step * slope {
-                    accepted = Some((xn, fnew, gnew));
+                    accepted = Some((xn, fnew, fit));
                     break;
                 }
             }
             step *= 0.5;
         }
-        let Some((xn, fnew, gnew)) = accepted else {
+        let Some((xn, fnew, fit)) = accepted else {
+            break;
+        };
+        tracing::trace!(
+            evals,
+            gain = fx - fnew,
+            predicted = -0.5 * slope,
+            step,
+            "L-BFGS step"
+        );
+        if fx - fnew <= tol {
+            // Converged: the gradient here would not be used.
+            x = xn;
+            fx = fnew;
+            converged = true;
+            break;
+        }
+        let Some(gnew) = p.gradient(&xn, fit) else {
+            x = xn;
+            fx = fnew;
             break;
         };
         let s: Vec<f64> = xn.iter().zip(&x).map(|(a, b)| a - b).collect();
         let y: Vec<f64> = gnew.iter().zip(&g).map(|(a, b)| a - b).collect();
         let sy = dot(&s, &y);
-        let converged =
-            (fx - fnew).abs() <= 1e-7 * (1.0 + fx.abs()) || gnew.iter().all(|v| v.abs() < 1e-6);
+        let done = gnew.iter().all(|v| v.abs() < 1e-6);
         x = xn;
         fx = fnew;
         g = gnew;
@@ -363,30 +532,51 @@ where
                 hist.remove(0);
             }
         }
-        if converged {
+        if done {
+            converged = true;
             break;
         }
     }
-    Some((fx, x))
+    Some(Minimum {
+        value: fx,
+        x,
+        history: hist,
+        converged,
+        evals,
+    })
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
 
-    #[test]
-    fn lbfgs_finds_the_minimum_of_rosenbrock() {
-        let f = |x: &[f64]| {
+    struct Rosenbrock;
+
+    impl Problem for Rosenbrock {
+        type Fit = ();
+        fn value(&self, x: &[f64]) -> Option<(f64, ())> {
             let (a, b) = (x[0], x[1]);
-            let v = (1.0 - a).powi(2) + 100.0 * (b - a * a).powi(2);
-            let g = vec![
+            Some(((1.0 - a).powi(2) + 100.0 * (b - a * a).powi(2), ()))
+        }
+        fn gradient(&self, x: &[f64], _: ()) -> Option<Vec<f64>> {
+            let (a, b) = (x[0], x[1]);
+            Some(vec![
                 -2.0 * (1.0 - a) - 400.0 * a * (b - a * a),
                 200.0 * (b - a * a),
-            ];
-            Some((v, g))
-        };
-        let (v, x) = lbfgs(f, vec![-1.2, 1.0], 500).unwrap();
+            ])
+        }
+    }
+
+    #[test]
+    fn lbfgs_finds_the_minimum_of_rosenbrock() {
+        let m = lbfgs(&Rosenbrock, vec![-1.2, 1.0], 500, Vec::new(), 1e-14).unwrap();
+        assert!(m.converged);
+        let (v, x) = (m.value, m.x);
         assert!(v < 1e-8 && (x[0] - 1.0).abs() < 1e-3, "{v} {x:?}");
+        // Warm-started with its own curvature pairs from near the minimum, it converges in
+        // few evaluations.
+        let warm = lbfgs(&Rosenbrock, vec![0.9, 0.8], 500, m.history, 1e-14).unwrap();
+        assert!(warm.value < 1e-8, "{}", warm.value);
     }
 
     #[test]

@@ -312,33 +312,11 @@ impl LocalGp {
             row[nq] = sub.depths[i];
             row[nq + 1] = 1.0;
         }
-        for i in 0..m {
-            let d = ls[i * m + i];
-            if d == 0.0 {
-                return Err(GpError::NotPositiveDefinite(0.0));
-            }
-            let (done, rest) = x.split_at_mut((i + 1) * r);
-            let xi = &mut done[i * r..];
-            let inv = 1.0 / d;
-            xi.iter_mut().for_each(|v| *v *= inv);
-            let col = &ls[i * m + i + 1..(i + 1) * m];
-            for (lji, xj) in col.iter().zip(rest.chunks_exact_mut(r)) {
-                let c = *lji;
-                for (a, b) in xj.iter_mut().zip(xi.iter()) {
-                    *a -= c * b;
-                }
-            }
-        }
-        let (mut a, mut w1, mut vv) = (vec![0.0; nq], vec![0.0; nq], vec![0.0; nq]);
-        for row in x.chunks_exact(r) {
-            let (yt, ot) = (row[nq], row[nq + 1]);
-            for j in 0..nq {
-                let v = row[j];
-                a[j] += v * yt;
-                w1[j] += v * ot;
-                vv[j] += v * v;
-            }
-        }
+        let Some(red) = forward_and_reduce(&ls, m, &mut x, r) else {
+            return Err(GpError::NotPositiveDefinite(0.0));
+        };
+        let (a, rest) = red.split_at(nq);
+        let (w1, vv) = rest.split_at(nq);
         Ok((0..nq)
             .map(|j| CellPrediction {
                 a: a[j],
@@ -387,6 +365,36 @@ fn query_grid(queries: &[Input]) -> Option<(Vec<f64>, Vec<f64>, Vec<(u16, u16)>)
 /// triangle is read and written). Right-looking, so every inner loop runs down a contiguous
 /// column. `false` when a pivot is not positive and finite.
 fn cholesky_in_place(a: &mut [f64], m: usize) -> bool {
+    #[cfg(target_arch = "x86_64")]
+    if simd::avx2_fma() {
+        // SAFETY: the CPU has AVX2 and FMA (checked just above).
+        return unsafe { cholesky_avx2(a, m) };
+    }
+    cholesky_body::<false>(a, m)
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2,fma")]
+fn cholesky_avx2(a: &mut [f64], m: usize) -> bool {
+    cholesky_body::<true>(a, m)
+}
+
+/// `x ← x − c·y` elementwise (fused when `FMA`: only inside AVX2+FMA code).
+#[inline(always)]
+fn axpy_neg<const FMA: bool>(x: &mut [f64], c: f64, y: &[f64]) {
+    if FMA {
+        for (a, b) in x.iter_mut().zip(y) {
+            *a = (-c).mul_add(*b, *a);
+        }
+    } else {
+        for (a, b) in x.iter_mut().zip(y) {
+            *a -= c * b;
+        }
+    }
+}
+
+#[inline(always)]
+fn cholesky_body<const FMA: bool>(a: &mut [f64], m: usize) -> bool {
     for k in 0..m {
         let d = a[k * m + k];
         if !(d > 0.0 && d.is_finite()) {
@@ -404,13 +412,84 @@ fn cholesky_in_place(a: &mut [f64], m: usize) -> bool {
             let j = k + 1 + jj;
             let c = colk[j];
             if c != 0.0 {
-                for (x, y) in colj[j..].iter_mut().zip(&colk[j..]) {
-                    *x -= c * y;
-                }
+                axpy_neg::<FMA>(&mut colj[j..], c, &colk[j..]);
             }
         }
     }
     true
+}
+
+/// Forward substitution `X ← L⁻¹X` for the column-major factor `ls` (`m × m`) and the
+/// row-major right-hand sides `x` (`m` rows of `r` = nq + 2: the queries' k*, then y, then
+/// 1), then the per-query reductions `vᵀL⁻¹y` (nq values), `vᵀL⁻¹1` (nq), `‖v‖²` (nq).
+/// `None` on a zero pivot.
+fn forward_and_reduce(ls: &[f64], m: usize, x: &mut [f64], r: usize) -> Option<Vec<f64>> {
+    #[cfg(target_arch = "x86_64")]
+    if simd::avx2_fma() {
+        // SAFETY: the CPU has AVX2 and FMA (checked just above).
+        return unsafe { forward_avx2(ls, m, x, r) };
+    }
+    forward_body::<false>(ls, m, x, r)
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2,fma")]
+fn forward_avx2(ls: &[f64], m: usize, x: &mut [f64], r: usize) -> Option<Vec<f64>> {
+    forward_body::<true>(ls, m, x, r)
+}
+
+#[inline(always)]
+fn forward_body<const FMA: bool>(
+    ls: &[f64],
+    m: usize,
+    x: &mut [f64],
+    r: usize,
+) -> Option<Vec<f64>> {
+    // Each step updates whole contiguous rows: the inner loop runs over all right-hand
+    // sides at once and vectorises.
+    for i in 0..m {
+        let d = ls[i * m + i];
+        if d == 0.0 {
+            return None;
+        }
+        let (done, rest) = x.split_at_mut((i + 1) * r);
+        let xi = &mut done[i * r..];
+        let inv = 1.0 / d;
+        xi.iter_mut().for_each(|v| *v *= inv);
+        let col = &ls[i * m + i + 1..(i + 1) * m];
+        for (lji, xj) in col.iter().zip(rest.chunks_exact_mut(r)) {
+            axpy_neg::<FMA>(xj, *lji, xi);
+        }
+    }
+    let nq = r - 2;
+    let (mut a, mut w1, mut vv) = (vec![0.0; nq], vec![0.0; nq], vec![0.0; nq]);
+    for row in x.chunks_exact(r) {
+        let (yt, ot) = (row[nq], row[nq + 1]);
+        for j in 0..nq {
+            let v = row[j];
+            if FMA {
+                a[j] = v.mul_add(yt, a[j]);
+                w1[j] = v.mul_add(ot, w1[j]);
+                vv[j] = v.mul_add(v, vv[j]);
+            } else {
+                a[j] += v * yt;
+                w1[j] += v * ot;
+                vv[j] += v * v;
+            }
+        }
+    }
+    a.extend(w1);
+    a.extend(vv);
+    Some(a)
+}
+
+/// Run-time CPU feature checks for the vectorised kernels.
+#[cfg(target_arch = "x86_64")]
+mod simd {
+    /// AVX2 and FMA available (the kernels then use 256-bit fused arithmetic).
+    pub fn avx2_fma() -> bool {
+        std::arch::is_x86_feature_detected!("avx2") && std::arch::is_x86_feature_detected!("fma")
+    }
 }
 
 #[cfg(test)]
