@@ -652,6 +652,142 @@ mod cli {
         );
     }
 
+    /// A seeded bed, flat in places and rough in others: a gentle slope plus Fourier features
+    /// of correlation length 4–8 m, weighted by a ramp along x (`patchy` false) or by smooth
+    /// random patches (true).
+    fn rough_bed(seed: u64, patchy: bool) -> impl Fn(f64, f64) -> f64 {
+        use rand::{Rng, SeedableRng};
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(seed);
+        let l = 4.0 + 2.0 * (seed % 3) as f64;
+        let mut feats = |n: usize, l: f64| -> Vec<(f64, f64, f64)> {
+            (0..n)
+                .map(|_| {
+                    let a: f64 = rng.sample(rand_distr::StandardNormal);
+                    let b: f64 = rng.sample(rand_distr::StandardNormal);
+                    (a / l, b / l, rng.random::<f64>() * std::f64::consts::TAU)
+                })
+                .collect()
+        };
+        let (rough, patches) = (feats(60, l), feats(20, 20.0));
+        let sum = |f: &[(f64, f64, f64)], x: f64, y: f64| {
+            (2.0 / f.len() as f64).sqrt()
+                * f.iter()
+                    .map(|(a, b, c)| (a * x + b * y + c).cos())
+                    .sum::<f64>()
+        };
+        move |x, y| {
+            let w = if patchy {
+                1.0 / (1.0 + (-4.0 * sum(&patches, x, y)).exp())
+            } else {
+                ((x - 20.0) / 60.0).clamp(0.0, 1.0)
+            };
+            10.0 + 0.02 * x + 1.5 * w * sum(&rough, x, y)
+        }
+    }
+
+    /// Median variance over the roughest fifth of the cells (by the bed's true slope) over
+    /// the flattest fifth's, and the rank correlation of variance with slope; cells within
+    /// 4 m of the edge left out.
+    fn contrast(map: &GridMap, bed: &dyn Fn(f64, f64) -> f64) -> (f64, f64) {
+        let mut cells: Vec<(f64, f64)> = Vec::new();
+        for k in 0..map.grid.len() {
+            let (x, y) = map.grid.centre_of(k);
+            if x < 4.0 || y < 4.0 || x > 96.0 || y > 56.0 {
+                continue;
+            }
+            let h = 0.5;
+            let gx = (bed(x + h, y) - bed(x - h, y)) / (2.0 * h);
+            let gy = (bed(x, y + h) - bed(x, y - h)) / (2.0 * h);
+            cells.push((gx.hypot(gy), map.variance[k]));
+        }
+        cells.sort_by(|a, b| a.0.total_cmp(&b.0));
+        let n5 = cells.len() / 5;
+        let median = |v: &[(f64, f64)]| {
+            let mut m: Vec<f64> = v.iter().map(|c| c.1).collect();
+            m.sort_by(f64::total_cmp);
+            m[m.len() / 2]
+        };
+        let ratio = median(&cells[cells.len() - n5..]) / median(&cells[..n5]);
+        let rank = |v: Vec<f64>| -> Vec<f64> {
+            let mut idx: Vec<usize> = (0..v.len()).collect();
+            idx.sort_by(|&i, &j| v[i].total_cmp(&v[j]));
+            let mut r = vec![0.0; v.len()];
+            for (pos, &i) in idx.iter().enumerate() {
+                r[i] = pos as f64;
+            }
+            r
+        };
+        let rs = rank(cells.iter().map(|c| c.0).collect());
+        let rv = rank(cells.iter().map(|c| c.1).collect());
+        (ratio, super::correlation(&rs, &rv))
+    }
+
+    /// Augmented maps on seeded beds of varying roughness, hyperparameters learned (x/y length
+    /// scales capped at `map.augmented_xy_factor` × the plain ones): the local map's
+    /// rough/flat variance contrast is at least 80 % of the exact augmented GP's with its own
+    /// learned hyperparameters on the same points, and rough ground gets clearly more variance.
+    #[test]
+    fn augmented_local_map_keeps_the_exact_gps_rough_flat_contrast() {
+        use rand::{Rng, SeedableRng};
+        let d = tempfile::tempdir().unwrap();
+        let dp = d.path();
+        let mut rows = Vec::new();
+        for (seed, patchy) in [(1u64, false), (2, false), (4, true), (5, true)] {
+            let bed = rough_bed(seed, patchy);
+            let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(100 + seed);
+            let mut csv = String::from("x,y,depth\n");
+            // A 4 m lattice of soundings, 5 cm noise.
+            for i in 0..25 {
+                for j in 0..15 {
+                    let (x, y) = (2.0 + 4.0 * i as f64, 2.0 + 4.0 * j as f64);
+                    let z = bed(x, y) + 0.05 * rng.sample::<f64, _>(rand_distr::StandardNormal);
+                    csv += &format!("{x},{y},{z}\n");
+                }
+            }
+            let pts = write(dp, &format!("rough{seed}.csv"), &csv);
+            let mut got = Vec::new();
+            for exact in [false, true] {
+                let m = dp.join(format!("aug{seed}{exact}.csv"));
+                let mut args = vec![
+                    "map",
+                    "--points",
+                    &pts,
+                    "--bounds",
+                    "0,0,100,60",
+                    "--resolution",
+                    "1",
+                    "--augmented",
+                    "--seed",
+                    "1",
+                    "--out",
+                    m.to_str().unwrap(),
+                ];
+                if exact {
+                    args.push("--exact");
+                }
+                let o = run(&args);
+                assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+                got.push(contrast(&GridMap::read_csv(&m).unwrap(), &bed));
+            }
+            eprintln!(
+                "bed {seed} ({}): local contrast {:.2} (rank corr with slope {:.2}), exact {:.2} ({:.2})",
+                if patchy { "patches" } else { "ramp" },
+                got[0].0,
+                got[0].1,
+                got[1].0,
+                got[1].1
+            );
+            rows.push((got[0], got[1]));
+        }
+        for ((lc, lr), (ec, _)) in rows {
+            assert!(lc >= 0.8 * ec, "local contrast {lc} against exact {ec}");
+            assert!(
+                lc > 1.3 && lr > 0.3,
+                "rough ground gets more variance: {lc}, {lr}"
+            );
+        }
+    }
+
     #[test]
     fn learns_and_writes_hyperparameters_that_read_back() {
         let d = tempfile::tempdir().unwrap();
