@@ -24,6 +24,7 @@
 //! - [`points`]: the depth point type and the points CSV format.
 //! - [`grid`]: regular grids, the map CSV and ESRI ASCII grid formats.
 //! - [`lakebed`]: synthetic and gridded lakebeds (ground truth for the example and simulator).
+//! - [`terrain`]: seeded procedural beds of varied roughness (the reconstruction test set).
 //! - [`gp`]: Gaussian-process depth map (kernel, exact GP, hyperparameter learning, binning,
 //!   local approximation, `DepthMap`, the built-in example).
 //! - [`plan`]: dive planner (footprints, candidates, objectives, greedy, refinement,
@@ -102,3 +103,4 @@ pub mod serial;
 pub mod sim;
 pub mod sonar;
 pub mod stream;
+pub mod terrain;

@@ -400,6 +400,9 @@ mod tests {
             temperature: 10.0,
             error_velocity: None,
             bottom_track: None,
+            beam_angle_deg: Some(20.0),
+            beams_up: false,
+            heading_alignment_deg: 0.0,
         };
         assert_eq!(
             pd0_row(&e).len(),

@@ -6,8 +6,10 @@
 //! - header: `0x7F 0x7F`, ensemble bytes u16 @2 (excludes the 2-byte checksum), spare @4,
 //!   number of data types u8 @5, u16 offset of each data type @6…. Checksum: u16 after the
 //!   ensemble = sum of its bytes mod 65536.
-//! - fixed leader (id 0x0000): beams @8, cells @9, coordinate transform `EX` @25 (bits 4–3:
-//!   0 beam, 1 instrument, 2 ship, 3 earth), beam angle @58.
+//! - fixed leader (id 0x0000): system configuration u16 @4 (LSB bit 7: beams face up; MSB
+//!   bits 1–0: beam angle 15°/20°/30°/other), beams @8, cells @9, coordinate transform `EX`
+//!   @25 (bits 4–3: 0 beam, 1 instrument, 2 ship, 3 earth), heading alignment `EA` i16 0.01°
+//!   @26, beam angle (degrees, newer firmware) @58.
 //! - variable leader (id 0x0080): ensemble number u16 @2 (+ MSB u8 @11), RTC
 //!   yy-mm-dd hh:mm:ss.hh @4…10, sound speed u16 m/s @14, transducer depth u16 dm @16,
 //!   heading u16 / pitch i16 / roll i16 in 0.01° @18/@20/@22, temperature i16 0.01 °C @26,
@@ -82,6 +84,30 @@ pub struct Pd0Ensemble {
     pub error_velocity: Option<f64>,
     /// `None` when the ensemble has no bottom-track block.
     pub bottom_track: Option<BottomTrack>,
+    /// Beam angle from the vertical, degrees, as the fixed leader states it (byte 58, else
+    /// the system configuration's 15/20/30° code); `None` when it says "other".
+    pub beam_angle_deg: Option<f64>,
+    /// The beams face up (system configuration LSB bit 7).
+    pub beams_up: bool,
+    /// Heading alignment `EA`: how far beam 3 is turned clockwise from the bow, degrees.
+    pub heading_alignment_deg: f64,
+}
+
+impl Pd0Ensemble {
+    /// Azimuth of beams 1–4 (degrees clockwise from the bow) for a 4-beam Janus head:
+    /// RDI's layout (beam 3 forward, 4 aft, 1 starboard and 2 port when facing down, 1 and
+    /// 2 swapped facing up) turned by the heading alignment; `None` for other heads.
+    pub fn beam_azimuths_deg(&self) -> Option<[f64; 4]> {
+        if self.n_beams != 4 {
+            return None;
+        }
+        let base = if self.beams_up {
+            [270.0, 90.0, 0.0, 180.0]
+        } else {
+            [90.0, 270.0, 0.0, 180.0]
+        };
+        Some(base.map(|a: f64| (a + self.heading_alignment_deg).rem_euclid(360.0)))
+    }
 }
 
 /// PD0 format state (none: every ensemble stands alone).
@@ -233,6 +259,17 @@ fn decode(ens: &[u8]) -> Option<Pd0Ensemble> {
         frame,
         n_beams: fl[8],
         n_cells: fl[9],
+        beam_angle_deg: match fl[58] {
+            1..=60 => Some(fl[58] as f64),
+            _ => match fl[5] & 3 {
+                0 => Some(15.0),
+                1 => Some(20.0),
+                2 => Some(30.0),
+                _ => None,
+            },
+        },
+        beams_up: fl[4] & 0x80 != 0,
+        heading_alignment_deg: le::i16(fl, 26) as f64 / 100.0,
         sound_speed: le::u16(vl, 14) as f64,
         temperature: le::i16(vl, 26) as f64 / 100.0,
         error_velocity,

@@ -57,8 +57,8 @@ impl Default for PlanConfig {
     fn default() -> Self {
         PlanConfig {
             dive_length: 100.0,
-            swath_min: 4.0,
-            swath_max: 30.0,
+            swath_min: 2.0,
+            swath_max: 20.0,
             alpha: 1.0,
             budget: 6,
             heading_step_deg: 15.0,

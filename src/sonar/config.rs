@@ -12,9 +12,12 @@ pub struct ReconConfig {
     /// Sonar transducers relative to the navigation reference, body frame
     /// `[forward, starboard, down]`, metres.
     pub lever_arm: [f64; 3],
-    /// Samples averaged into one (1 = full resolution). 8 turns 1024 samples into 128 of
-    /// ~23 cm at 30 m range (far finer than any map cell) and cuts speckle noise by ~3.
+    /// Samples averaged into one (1 = full resolution), at most. 8 turns 1024 samples into
+    /// 128 of ~23 cm at 30 m range (far finer than any map cell) and cuts speckle noise by ~3.
     pub decimate: usize,
+    /// ...but a side is never decimated below this many samples (a 200-sample `.81S` side
+    /// stays at full resolution instead of 25 bins of 1.2 m).
+    pub min_decimated_samples: usize,
     /// Decimated samples averaged (centred window) before the shading is inverted; against
     /// speckle, whose noise would otherwise bias slopes (the inversion is convex).
     pub smooth_samples: usize,
@@ -42,8 +45,9 @@ pub struct ReconConfig {
     /// Where the learned beam pattern is below this fraction of its peak the intensity says
     /// nothing about slope (beam nulls): the profile continues straight.
     pub pattern_floor: f64,
-    /// The first bottom return may differ from the nav altitude by this much plus
-    /// `nadir_tolerance_frac` × altitude before the ping is dropped as inconsistent, m.
+    /// The first bottom return is the nearest bed point: on a slope nearer than the one
+    /// below (down to altitude × cos `max_slope_deg`), never farther; beyond that, give or
+    /// take this plus `nadir_tolerance_frac` × altitude, the ping is dropped, m.
     pub nadir_tolerance: f64,
     /// Relative part of the nadir cross-check tolerance.
     pub nadir_tolerance_frac: f64,
@@ -72,19 +76,35 @@ pub struct ReconConfig {
     /// well anchored, and most far out; the rest is left as slope (a slope that persists
     /// along track looks the same as albedo). 0–10.
     pub albedo_highpass: f64,
-    /// Relative 1σ of the slow reflectivity variation that remains: its slope error is
-    /// coherent along a profile, so it enters a point's variance as a sum, not in quadrature.
+    /// Relative 1σ of the slow reflectivity variation (and beam-pattern error) that remains:
+    /// a slope error coherent over `albedo_length` metres of the profile.
     pub albedo_std: f64,
+    /// Correlation length of that reflectivity error along a profile, m.
+    pub albedo_length: f64,
+    /// Relief prior of the fusion (shading slopes weighed against how beds vary): the local
+    /// relief slope's correlation length, m. Its spread and the regional slope's are learned
+    /// from the nadir depths along the track and the DVL's cross-track slope.
+    pub relief_length: f64,
+    /// The least spread (1σ) of local relief slopes assumed, degrees (relief running along
+    /// the track is invisible in its nadir depths).
+    pub relief_min_slope_deg: f64,
+    /// Memory of the relief statistics, in pings (exponential).
+    pub relief_memory: f64,
+    /// Spread (1σ) of the regional slope assumed before the track has shown it, degrees
+    /// (`slope_prior_deg` is the local slopes' spread until then).
+    pub regional_slope_deg: f64,
     /// 1σ of the nadir anchor (altimeter + depth sensor), m.
     pub anchor_std: f64,
-    /// Growth of the 1σ depth error per metre of ground range from the nearest anchor, m/m.
+    /// Extra growth of the 1σ depth error per metre of ground range (model error the
+    /// fusion does not see), m/m.
     pub noise_growth: f64,
     /// Extra 1σ (m) for points beyond a shadow, where the bed hidden in it is a guess.
     pub shadow_std: f64,
     /// 1σ of the horizontal position carried by sonar records (XTF nav), m; it enters a
     /// point's variance through the local slope.
     pub sonar_nav_std: f64,
-    /// DVL beam angle from the vertical, degrees (RDI WorkHorse 20°, Water Linked A50 22.5°).
+    /// DVL beam angle from the vertical, degrees (RDI WorkHorse 20°, Water Linked A50 22.5°);
+    /// a PD0 log's fixed leader overrides it (and the azimuths) when it states them.
     pub dvl_beam_angle_deg: f64,
     /// Azimuth of each DVL beam, degrees clockwise from the bow (beams 1–4). Beams more than
     /// 30° off the beam (athwartships) line give no cross-track anchor.
@@ -100,6 +120,7 @@ impl Default for ReconConfig {
         ReconConfig {
             lever_arm: [0.0, 0.0, 0.0],
             decimate: 8,
+            min_decimated_samples: 128,
             smooth_samples: 3,
             max_ground_range: 0.0,
             blanking_range: 0.5,
@@ -119,7 +140,12 @@ impl Default for ReconConfig {
             pattern_memory_pings: 2000.0,
             albedo_window_pings: 50.0,
             albedo_highpass: 1.0,
-            albedo_std: 0.03,
+            albedo_std: 0.1,
+            albedo_length: 10.0,
+            relief_length: 2.0,
+            relief_min_slope_deg: 1.0,
+            relief_memory: 500.0,
+            regional_slope_deg: 3.0,
             anchor_std: 0.05,
             noise_growth: 0.02,
             shadow_std: 0.3,
@@ -156,6 +182,12 @@ impl ReconConfig {
             return Err(format!(
                 "recon.decimate must be 1..=64 (got {})",
                 self.decimate
+            ));
+        }
+        if !(1..=100_000).contains(&self.min_decimated_samples) {
+            return Err(format!(
+                "recon.min_decimated_samples must be 1..=100000 (got {})",
+                self.min_decimated_samples
             ));
         }
         if !(1..=255).contains(&self.smooth_samples) {
@@ -214,6 +246,17 @@ impl ReconConfig {
         }
         if !(0.0..1.0).contains(&self.albedo_std) {
             return Err("recon.albedo_std must be in [0, 1)".into());
+        }
+        positive(self.albedo_length, "albedo_length")?;
+        positive(self.relief_length, "relief_length")?;
+        if !(self.relief_min_slope_deg > 0.0 && self.relief_min_slope_deg < 45.0) {
+            return Err("recon.relief_min_slope_deg must be in (0, 45)".into());
+        }
+        if !(self.relief_memory >= 1.0 && self.relief_memory <= 1e7) {
+            return Err("recon.relief_memory must be in [1, 1e7]".into());
+        }
+        if !(self.regional_slope_deg > 0.0 && self.regional_slope_deg < 45.0) {
+            return Err("recon.regional_slope_deg must be in (0, 45)".into());
         }
         positive(self.anchor_std, "anchor_std")?;
         finite_ge0(self.noise_growth, "noise_growth")?;

@@ -11,10 +11,12 @@
 //! Streaming and pure: [`Reconstructor::push_ping`] takes one ping and its pose; the first
 //! `warmup_pings` are held back (bounded) until the pattern is learned, then released.
 
+pub mod fuse;
 pub mod geometry;
 mod inputs;
 pub mod pattern;
 mod profile;
+pub mod relief;
 
 pub use inputs::{dvl_anchors, port_stored_far_first, pose_from_ping_nav};
 
@@ -23,8 +25,10 @@ use crate::nav::track::body_to_enu;
 use crate::nav::Pose;
 use crate::points::DepthPoint;
 use crate::sonar::{Ping, ReconConfig};
+use fuse::{ReliefPrior, Smoother};
 use geometry::{decimate_into, first_return};
 use pattern::{BeamPattern, RangeGain};
+use relief::ReliefStats;
 
 /// Which side of the vehicle.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -132,8 +136,19 @@ struct ProfPt {
     /// Output it (lit bed, not water, not shadow, in range).
     lit: bool,
     after_shadow: bool,
-    /// Variance of `v` accumulated from the shading noise along the profile, m².
-    svar: f64,
+    /// Slant range of the sample, m.
+    r: f64,
+    /// The slope this sample's shading measures (dz/du, positive falling away; NaN where
+    /// shading says nothing) and its noise variance, for the fusion.
+    slope: f64,
+    slope_var: f64,
+    /// The measured cos θ times the pattern value it was divided by (NaN: none; the fusion
+    /// divides again by the pattern where its profile sees the point), the smoothed slope the
+    /// inversion used, and the noise
+    /// of its shading ratio (variance; the slope's is this times tan² β).
+    cos_t: f64,
+    t_smooth: f64,
+    noise: f64,
 }
 
 /// The streaming shape-from-shading reconstructor.
@@ -157,13 +172,17 @@ pub struct Reconstructor {
     pred: Vec<f64>,
     /// Per side: variance of the shading ratio's small-scale noise (NaN until estimated).
     qnoise: [f64; 2],
-    knots: Vec<(f64, f64, f64)>,
     /// Per side and decimated sample: forgetting sums of the shading ratio and its weight
     /// (the along-track mean taken as reflectivity).
     qmean: [Vec<(f64, f64)>; 2],
     /// Per side and decimated sample: the relative shading offset divided out as albedo
     /// (it could as well have been slope, so its integral widens the variance).
     qdev: [Vec<f64>; 2],
+    /// How the bed varies along the track (the fusion's relief prior).
+    relief: ReliefStats,
+    smoother: Smoother,
+    obs: Vec<fuse::Obs>,
+    fused: Vec<(f64, f64)>,
 }
 
 impl Reconstructor {
@@ -193,9 +212,16 @@ impl Reconstructor {
             qbuf: Vec::new(),
             pred: Vec::new(),
             qnoise: [f64::NAN; 2],
-            knots: Vec::new(),
             qmean: [Vec::new(), Vec::new()],
             qdev: [Vec::new(), Vec::new()],
+            relief: ReliefStats::new(
+                cfg.relief_length,
+                cfg.relief_min_slope_deg,
+                cfg.relief_memory,
+            ),
+            smoother: Smoother::default(),
+            obs: Vec::new(),
+            fused: Vec::new(),
             cfg,
             frame,
         }
@@ -243,7 +269,7 @@ impl Reconstructor {
         out: &mut Vec<DepthPoint>,
     ) {
         self.stats.pings += 1;
-        let Some(g) = self.prepare(ping, pose, true) else {
+        let Some(g) = self.prepare(ping, pose, anchors, true) else {
             return;
         };
         if !self.warm {
@@ -277,8 +303,8 @@ impl Reconstructor {
                         _ => self.gains[side].clear_moments(),
                     }
                 }
-                for (ping, pose, _) in &pending {
-                    if let Some(g) = self.prepare(ping, pose, false) {
+                for (ping, pose, anchors) in &pending {
+                    if let Some(g) = self.prepare(ping, pose, anchors, false) {
                         self.learn(&g, what);
                     }
                 }
@@ -296,15 +322,37 @@ impl Reconstructor {
                 self.stats.dropped_no_pattern += 1;
                 continue;
             }
-            if let Some(g) = self.prepare(ping, pose, false) {
+            if let Some(g) = self.prepare(ping, pose, anchors, false) {
                 self.invert(ping, pose, &g, anchors, out);
             }
         }
         tracing::debug!(pings = pending.len(), "beam pattern warm-up done");
     }
 
+    /// The relief prior the fusion uses now.
+    fn relief_prior(&self) -> ReliefPrior {
+        let tan2 = |deg: f64| deg.to_radians().tan().powi(2);
+        self.relief.prior(ReliefPrior {
+            slope_var: tan2(self.cfg.slope_prior_deg),
+            length: self.cfg.relief_length,
+            regional_var: tan2(self.cfg.regional_slope_deg),
+        })
+    }
+
+    /// Decimation of a side of `n` samples: `decimate`, but never below
+    /// `min_decimated_samples` samples (a 200-sample `.81S` side is not coarsened 8-fold).
+    fn decimation(&self, n: usize) -> usize {
+        (n / self.cfg.min_decimated_samples.max(1)).clamp(1, self.cfg.decimate.max(1))
+    }
+
     /// Validate, decimate both sides, find the nadir and (first time only) learn the pattern.
-    fn prepare(&mut self, ping: &Ping, pose: &Pose, first: bool) -> Option<PingGeom> {
+    fn prepare(
+        &mut self,
+        ping: &Ping,
+        pose: &Pose,
+        anchors: &[Anchor],
+        first: bool,
+    ) -> Option<PingGeom> {
         let n = ping.port.len().max(ping.starboard.len());
         let span = ping.range_end - ping.range_start;
         let pose_ok = [
@@ -330,7 +378,7 @@ impl Reconstructor {
             }
             return None;
         }
-        let dec = self.cfg.decimate;
+        let dec = self.decimation(n);
         for (side, src) in [&ping.port, &ping.starboard].into_iter().enumerate() {
             let bad = decimate_into(src, dec, &mut self.dec[side]);
             if first {
@@ -344,11 +392,35 @@ impl Reconstructor {
         let (sx, sy, sz) = (pose.x + lever[0], pose.y + lever[1], pose.depth - lever[2]);
         let (sin_p, cos_p) = pose.pitch.to_radians().sin_cos();
         let cos_p = cos_p.max(0.2);
-        let v_alt = pose
-            .altitude
-            .filter(|h| h.is_finite() && *h > 0.0)
-            .map(|h| (pose.depth + h - sz) / cos_p)
-            .filter(|v| *v > 0.0);
+        // The nadir depth: between the DVL's port and starboard footprints when it saw both
+        // (on a slope the beams' mean range is not the range straight down), else the
+        // altitude.
+        let side_anchor = |side: Side| {
+            anchors
+                .iter()
+                .filter(|a| {
+                    a.side == side
+                        && a.ground_range > 0.0
+                        && a.ground_range.is_finite()
+                        && a.depth.is_finite()
+                })
+                .min_by(|a, b| a.ground_range.total_cmp(&b.ground_range))
+        };
+        let between = match (side_anchor(Side::Port), side_anchor(Side::Starboard)) {
+            (Some(p), Some(s)) => {
+                let w = p.ground_range + s.ground_range;
+                Some((p.depth * s.ground_range + s.depth * p.ground_range) / w)
+            }
+            _ => None,
+        };
+        let v_alt = between
+            .or_else(|| {
+                pose.altitude
+                    .filter(|h| h.is_finite() && *h > 0.0)
+                    .map(|h| pose.depth + h)
+            })
+            .map(|z| (z - sz) / cos_p)
+            .filter(|v| *v > 0.0 && v.is_finite());
         let mut fr = [None, None];
         for (side, f) in fr.iter_mut().enumerate() {
             *f = first_return(
@@ -379,7 +451,11 @@ impl Reconstructor {
         let nearest = fr.iter().flatten().copied().reduce(f64::min);
         let v0 = match (v_alt, nearest) {
             (Some(v), Some(f)) => {
-                if (f - v).abs() > self.cfg.nadir_tolerance + self.cfg.nadir_tolerance_frac * v {
+                // The first return is the nearest bed point: on a slope nearer than the one
+                // straight below (down to v·cos(max slope)), never farther.
+                let tol = self.cfg.nadir_tolerance + self.cfg.nadir_tolerance_frac * v;
+                let nearest_possible = v * self.cfg.max_slope_deg.to_radians().cos();
+                if f > v + tol || f < nearest_possible - tol {
                     if first {
                         self.stats.dropped_nadir_mismatch += 1;
                         tracing::debug!(

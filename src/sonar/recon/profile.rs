@@ -3,10 +3,13 @@
 //! noise variance of each point, and georeferencing into the local frame.
 
 use super::geometry::{slope_from_shading, step_to_range};
-use super::{Anchor, PingGeom, ProfPt, Reconstructor, Side};
+use super::{fuse, Anchor, PingGeom, ProfPt, Reconstructor, Side};
 use crate::nav::Pose;
 use crate::points::DepthPoint;
 use crate::sonar::Ping;
+
+/// Rounds of placing the samples on the fused profile and fusing again.
+const FUSE_ITERATIONS: usize = 3;
 
 /// Largest relative reflectivity offset the along-track normalisation divides out.
 const ALBEDO_MAX: f64 = 0.25;
@@ -23,7 +26,7 @@ impl Reconstructor {
         self.stats.pings_used += 1;
         let t = ping.t_us as f64 * 1e-6;
         let var0 = self.cfg.anchor_std.powi(2);
-        let growth2 = self.cfg.noise_growth.powi(2);
+        let growth = self.cfg.noise_growth;
         let shadow_var = self.cfg.shadow_std.powi(2);
         let tan_max2 = self.cfg.max_slope_deg.to_radians().tan().powi(2);
         let pos_var = if pose.pos_std.is_finite() {
@@ -40,6 +43,22 @@ impl Reconstructor {
             t: Some(t),
         });
         self.stats.points += 1;
+        // What this ping adds to the relief statistics, then the prior for its profiles.
+        let foot = |side: Side| {
+            anchors
+                .iter()
+                .filter(|a| a.side == side && a.ground_range > 0.0 && a.depth.is_finite())
+                .min_by(|a, b| a.ground_range.total_cmp(&b.ground_range))
+        };
+        let cross = match (foot(Side::Port), foot(Side::Starboard)) {
+            (Some(p), Some(q)) => {
+                let base = p.ground_range + q.ground_range;
+                Some(((q.depth - p.depth) / base, base))
+            }
+            _ => None,
+        };
+        self.relief.push(g.sx, g.sy, g.sz + g.v0 * g.cos_p, cross);
+        let prior = self.relief_prior();
         for si in 0..2 {
             self.smooth_shading(si, g);
         }
@@ -80,48 +99,103 @@ impl Reconstructor {
                 }
             }
             self.integrate(si, g, gain, true);
-            // Anchors of this side as correction knots (ground range, depth error, var).
-            self.knots.clear();
-            self.knots.push((0.0, 0.0, var0));
-            for a in mine() {
-                if let Some(z) = self.profile_depth_at(g, a.ground_range) {
-                    self.knots
-                        .push((a.ground_range, a.depth - z, a.std * a.std));
-                    self.stats.anchors_used += 1;
+            // Fuse: shading slopes + nadir + this side's anchors + the relief prior.
+            let z0 = g.sz + g.v0 * g.cos_p;
+            self.obs.clear();
+            self.obs.extend(self.prof.iter().map(|p| fuse::Obs {
+                u: p.u,
+                slope: p.slope,
+                slope_var: p.slope_var,
+                z: f64::NAN,
+                z_var: f64::NAN,
+            }));
+            let n_anchors = self.place_anchors(anchors, side, z0);
+            self.stats.anchors_used += n_anchors;
+            self.smoother.run(&self.obs, prior, var0, &mut self.fused);
+            // Each sample lies where its slant-range circle meets the bed, and the shading
+            // measures the grazing angle there: both depend on the profile, which the fusion
+            // knows better than the shading-only integration (on a slope the two differ by
+            // metres near nadir, and a depression error feeds back into the slope). Place the
+            // samples on the fused profile, re-read their slopes, fuse again.
+            let tan_max = self.cfg.max_slope_deg.to_radians().tan();
+            let ti = self.table_of(si);
+            for _ in 0..FUSE_ITERATIONS {
+                let pat = &self.patterns[ti];
+                let floor = self.cfg.pattern_floor * pat.peak();
+                let mut u_prev = 0.0f64;
+                for ((o, p), &(dz, _)) in self.obs.iter_mut().zip(&self.prof).zip(&self.fused) {
+                    let v = (z0 + dz - g.sz) / g.cos_p;
+                    if p.r > v && v > 0.0 && v.is_finite() {
+                        o.u = (p.r * p.r - v * v).sqrt().max(u_prev);
+                    }
+                    u_prev = o.u;
+                    o.z = f64::NAN;
+                    if !p.cos_t.is_finite() {
+                        continue;
+                    }
+                    let sin_b = (v / p.r).clamp(0.02, 0.999);
+                    let Some(phi) = pat.value(g.key(s, sin_b)).filter(|&f| f > floor && f > 0.0)
+                    else {
+                        continue;
+                    };
+                    let tan_b = sin_b / (1.0 - sin_b * sin_b).sqrt();
+                    o.slope = -slope_from_shading(
+                        p.cos_t / phi / (sin_b * g.cos_p),
+                        tan_b,
+                        g.cos_p,
+                        p.t_smooth,
+                        -tan_max,
+                        tan_max.min(face_limit(tan_b)),
+                    );
+                    o.slope_var = p.noise * tan_b * tan_b;
                 }
+                self.place_anchors(anchors, side, z0);
+                self.smoother.run(&self.obs, prior, var0, &mut self.fused);
             }
-            self.knots.sort_by(|a, b| a.0.total_cmp(&b.0));
-            let last = *self.knots.last().unwrap();
-            for p in self.prof.iter().filter(|p| p.lit) {
-                if !(p.u.is_finite() && p.v.is_finite() && p.u >= 0.0) {
+            for ((p, o), &(dz, zvar)) in self
+                .prof
+                .iter()
+                .zip(&self.obs)
+                .zip(&self.fused)
+                .filter(|((p, _), _)| p.lit)
+            {
+                let u = o.u;
+                if !(u.is_finite() && p.v.is_finite() && u >= 0.0 && dz.is_finite()) {
                     continue; // absurd geometry (e.g. an altitude of 1e300): no point
                 }
-                // Piecewise-linear correction through the knots, constant beyond the last.
-                let j = self.knots.partition_point(|k| k.0 <= p.u).max(1);
-                let (corr, d, kvar) = if j >= self.knots.len() {
-                    (last.1, p.u - last.0, last.2)
-                } else {
-                    let (a, b) = (self.knots[j - 1], self.knots[j]);
-                    let f = (p.u - a.0) / (b.0 - a.0);
-                    let (da, db) = (p.u - a.0, b.0 - p.u);
-                    let (d, kv) = if da <= db { (da, a.2) } else { (db, b.2) };
-                    (a.1 + (b.1 - a.1) * f, d, kv)
-                };
+                let v = (z0 + dz - g.sz) / g.cos_p;
                 let slope2 = (p.tan_a * p.tan_a).min(tan_max2);
-                let mut var = kvar + growth2 * d * d + pos_var * slope2 + p.svar;
+                let mut var = zvar + pos_var * slope2 + (growth * u).powi(2);
                 if p.after_shadow {
                     var += shadow_var;
                 }
                 out.push(DepthPoint {
-                    x: g.sx + s * p.u * g.stbd.0 + p.v * g.sin_p * g.fwd.0,
-                    y: g.sy + s * p.u * g.stbd.1 + p.v * g.sin_p * g.fwd.1,
-                    depth: g.sz + p.v * g.cos_p + corr,
+                    x: g.sx + s * u * g.stbd.0 + v * g.sin_p * g.fwd.0,
+                    y: g.sy + s * u * g.stbd.1 + v * g.sin_p * g.fwd.1,
+                    depth: z0 + dz,
                     noise_var: Some(var),
                     t: Some(t),
                 });
                 self.stats.points += 1;
             }
         }
+    }
+
+    /// This side's anchors as depth measurements of the fusion, at the sample nearest beyond
+    /// each; returns how many were placed.
+    fn place_anchors(&mut self, anchors: &[Anchor], side: Side, z0: f64) -> u64 {
+        let mut n = 0;
+        for a in anchors.iter().filter(|a| {
+            a.side == side && a.ground_range > 0.0 && a.depth.is_finite() && a.std > 0.0
+        }) {
+            let k = self.obs.partition_point(|o| o.u < a.ground_range);
+            if k < self.obs.len() {
+                self.obs[k].z = a.depth - z0;
+                self.obs[k].z_var = a.std * a.std;
+                n += 1;
+            }
+        }
+        n
     }
 
     /// Depth of the current profile at ground range `u`, linearly interpolated.
@@ -267,16 +341,14 @@ impl Reconstructor {
             0.0
         };
         let corr = cfg.smooth_samples as f64;
+        // Reflectivity error coherent over `albedo_length`: as white noise per sample, its
+        // variance times 2L/Δu.
+        let albedo_white = cfg.albedo_std * cfg.albedo_std * 2.0 * cfg.albedo_length;
         let feedback = cfg.depression_feedback;
         // Running mean of the slope over ~2 m: the even non-linear term of the inversion.
         let keep_t = (-g.dr / 2.0).exp();
         let mut t_smooth = 0.0f64;
-        let (mut svar, mut tvar) = (0.0f64, 0.0f64);
-        // Slope error of a reflectivity offset: coherent along the profile, so its depth
-        // error is the sum of (σ_R · shrink · tan β · Δu), not a sum of squares.
         let albedo_var = cfg.albedo_std * cfg.albedo_std;
-        let (mut acoh, mut aslope) = (0.0f64, 0.0f64);
-        let (mut amb, mut aamb) = (0.0f64, 0.0f64);
         let dec = &self.sm[si];
         for (k, &i) in dec.iter().enumerate() {
             let r = g.r0 + (k as f64 + 0.5) * g.dr;
@@ -298,6 +370,8 @@ impl Reconstructor {
             if !lit {
                 water += 1;
             }
+            let (mut m_slope, mut m_var, mut m_tan2) = (f64::NAN, f64::NAN, 0.0f64);
+            let (mut m_c, mut m_ts) = (f64::NAN, 0.0f64);
             if sin_b >= sin_cone {
                 // Near nadir: shading cannot tell slopes apart; continue flat.
                 (sa, ca) = (0.0, 1.0);
@@ -318,26 +392,27 @@ impl Reconstructor {
                     } else {
                         let tan_b = sin_b / cos_b.max(1e-9);
                         // Steepest facing slope: α ≤ 88° − β.
-                        let tan_face = ((88f64.to_radians()).tan() - tan_b)
-                            / (1.0 + 88f64.to_radians().tan() * tan_b);
+                        let tan_face = face_limit(tan_b);
                         // Shrink toward flat by the Wiener factor: the shading noise in
                         // tan α is σq·tan β, ruinous near nadir, mild far out.
                         let (pv, nv) = (prior_var, (qnoise + albedo_var) * tan_b * tan_b);
                         let wf = pv / (pv + nv);
-                        tvar = pv * nv / (pv + nv);
-                        aslope = wf * cfg.albedo_std * tan_b;
-                        // What the along-track mean took out could as well have been slope:
-                        // the depths of the two readings differ by its integral.
-                        aamb = wf * self.qdev[si].get(k).copied().unwrap_or(0.0) * tan_b;
-                        let t = wf
-                            * slope_from_shading(
-                                c / c_flat,
-                                tan_b,
-                                g.cos_p,
-                                t_smooth,
-                                -tan_max,
-                                tan_max.min(tan_face),
-                            );
+                        let t_raw = slope_from_shading(
+                            c / c_flat,
+                            tan_b,
+                            g.cos_p,
+                            t_smooth,
+                            -tan_max,
+                            tan_max.min(tan_face),
+                        );
+                        let t = wf * t_raw;
+                        // For the fusion: the raw slope (it has its own prior) and its noise
+                        // (white speckle over the smoothing window, coherent reflectivity);
+                        // the white-equivalent of the latter needs the ground step, below.
+                        m_slope = -t_raw;
+                        m_var = qnoise * corr * tan_b * tan_b;
+                        m_tan2 = tan_b * tan_b;
+                        (m_c, m_ts) = (c * phi, t_smooth);
                         t_smooth = keep_t * t_smooth + (1.0 - keep_t) * t;
                         ca = 1.0 / (1.0 + t * t).sqrt();
                         sa = t * ca;
@@ -346,13 +421,13 @@ impl Reconstructor {
             }
             let u_before = u;
             (u, v) = step_to_range(u, v, sa, ca, r);
-            // Slope errors are correlated over the smoothing window.
-            svar += tvar * (u - u_before).powi(2) * corr;
-            acoh += aslope * (u - u_before);
-            amb += aamb * (u - u_before);
             if u > max_u {
                 beyond += (dec.len() - k) as u64;
                 break;
+            }
+            let nq = qnoise * corr + albedo_white / (u - u_before).max(0.02);
+            if m_var.is_finite() {
+                m_var = nq * m_tan2;
             }
             self.prof.push(ProfPt {
                 u,
@@ -360,7 +435,12 @@ impl Reconstructor {
                 tan_a: sa / ca.max(1e-6),
                 lit,
                 after_shadow,
-                svar: svar + acoh * acoh + amb * amb,
+                r,
+                slope: m_slope,
+                slope_var: m_var,
+                cos_t: m_c,
+                t_smooth: m_ts,
+                noise: nq,
             });
         }
         if count {
@@ -369,6 +449,12 @@ impl Reconstructor {
             self.stats.samples_beyond_range += beyond;
         }
     }
+}
+
+/// Steepest slope that can face a sonar seen at depression `tan β`: α ≤ 88° − β.
+fn face_limit(tan_b: f64) -> f64 {
+    let t88 = 88f64.to_radians().tan();
+    (t88 - tan_b) / (1.0 + t88 * tan_b)
 }
 
 /// Centred moving mean of the finite values within ±`half` (NaN where there are none).

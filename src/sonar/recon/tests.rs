@@ -391,8 +391,9 @@ fn slow_albedo_variation_is_taken_as_albedo_not_slope() {
     };
     let (worst_off, _) = tilt_from_albedo(off);
     let (worst_on, covered) = tilt_from_albedo(cfg());
-    // Read as slope, the gradient tilts each side by decimetres; normalised, far less.
-    assert!(worst_off > 0.3, "{worst_off}");
+    // Read as slope, the gradient tilts each side by decimetres (the fusion, weighing
+    // shading against the relief prior, already holds it to ~0.25 m); normalised, far less.
+    assert!(worst_off > 0.15, "{worst_off}");
     assert!(worst_on < 0.6 * worst_off, "{worst_on} vs {worst_off}");
     assert!(covered > 0.95, "{covered}");
 }

@@ -1,0 +1,160 @@
+//! How much the bed varies, learned from what is measured absolutely: the nadir depths along
+//! the track and the DVL's cross-track slope. Gives the relief prior of [`super::fuse`].
+//!
+//! Depth increments over lag ℓ of a bed with a regional slope (spread `σ_g`) and local relief
+//! slopes (spread `σ_s`, correlation length `L`) have `E[(Δz/ℓ)²] ≈ σ_g² + 2σ_s²L/ℓ` for
+//! ℓ ≫ L and `σ_g² + σ_s²` for ℓ ≪ L: slopes over a short and a long lag separate the two.
+
+use super::fuse::ReliefPrior;
+use std::collections::VecDeque;
+
+/// Short and long lag of the along-track slopes, m.
+const SHORT: f64 = 1.0;
+const LONG: f64 = 20.0;
+
+/// Running estimate of the relief prior.
+#[derive(Debug, Clone)]
+pub struct ReliefStats {
+    /// Recent nadir points (x, y, depth), oldest first, spanning a little over `LONG`.
+    track: VecDeque<(f64, f64, f64)>,
+    /// Forgetting sums: (Σw, Σw·slope²) at the short lag, long lag, and of the cross-track
+    /// slope (with its baseline).
+    short: (f64, f64),
+    long: (f64, f64),
+    cross: (f64, f64, f64),
+    keep: f64,
+    length: f64,
+    min_slope_var: f64,
+}
+
+impl ReliefStats {
+    /// `length`: correlation length `L` of local relief slopes, m; `min_slope_deg`: the
+    /// least spread of local slopes ever assumed (the nadir track does not see relief that
+    /// runs along it); `memory`: samples of exponential memory.
+    pub fn new(length: f64, min_slope_deg: f64, memory: f64) -> Self {
+        ReliefStats {
+            track: VecDeque::new(),
+            short: (0.0, 0.0),
+            long: (0.0, 0.0),
+            cross: (0.0, 0.0, 0.0),
+            keep: 1.0 - 1.0 / memory.max(1.0),
+            length: length.max(0.05),
+            min_slope_var: min_slope_deg.to_radians().tan().powi(2),
+        }
+    }
+
+    /// One ping's nadir `(x, y, depth)` and, when the DVL saw both sides, the cross-track
+    /// slope between its footprints and their baseline (m).
+    pub fn push(&mut self, x: f64, y: f64, depth: f64, cross: Option<(f64, f64)>) {
+        if !(x.is_finite() && y.is_finite() && depth.is_finite()) {
+            return;
+        }
+        // A jump (a new line, a gap): start the track afresh.
+        if let Some(&(px, py, _)) = self.track.back() {
+            if (x - px).hypot(y - py) > 5.0 {
+                self.track.clear();
+            }
+        }
+        let mut found = [false, false];
+        for &(px, py, pz) in self.track.iter().rev() {
+            let d = (x - px).hypot(y - py);
+            for (k, (lag, acc)) in [(SHORT, &mut self.short), (LONG, &mut self.long)]
+                .into_iter()
+                .enumerate()
+            {
+                if !found[k] && d >= lag {
+                    found[k] = true;
+                    let s = (depth - pz) / d;
+                    acc.0 = acc.0 * self.keep + 1.0;
+                    acc.1 = acc.1 * self.keep + s * s;
+                }
+            }
+            if found[1] {
+                break;
+            }
+        }
+        if let Some((s, base)) = cross.filter(|(s, b)| s.is_finite() && *b > 0.5) {
+            let c = &mut self.cross;
+            c.0 = c.0 * self.keep + 1.0;
+            c.1 = c.1 * self.keep + s * s;
+            c.2 = c.2 * self.keep + base;
+        }
+        self.track.push_back((x, y, depth));
+        while let Some(&(px, py, _)) = self.track.front() {
+            if (x - px).hypot(y - py) > LONG + 2.0 && self.track.len() > 2 {
+                self.track.pop_front();
+            } else {
+                break;
+            }
+        }
+    }
+
+    /// The prior now; `fallback` until enough of the track has been seen.
+    pub fn prior(&self, fallback: ReliefPrior) -> ReliefPrior {
+        let l = self.length;
+        let mean = |a: (f64, f64)| (a.0 >= 10.0).then(|| a.1 / a.0);
+        let Some(short) = mean(self.short) else {
+            return fallback;
+        };
+        // Regional slope from a long baseline, less what local relief contributes there.
+        let regional = |ms: f64, lag: f64| {
+            let f = (2.0 * l / lag).min(0.9);
+            ((ms - f * short) / (1.0 - f)).max(0.0)
+        };
+        let mut g = mean(self.long).map_or(0.0, |m| regional(m, LONG));
+        let local = (short - g).max(self.min_slope_var);
+        if self.cross.0 >= 10.0 {
+            let (ms, base) = (self.cross.1 / self.cross.0, self.cross.2 / self.cross.0);
+            g = g.max(regional(ms, base)).max(0.1 * fallback.regional_var);
+        } else {
+            // The track alone does not see a slope across it: keep the assumed spread.
+            g = g.max(fallback.regional_var);
+        }
+        ReliefPrior {
+            slope_var: local,
+            length: l,
+            regional_var: g,
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn fallback() -> ReliefPrior {
+        ReliefPrior {
+            slope_var: 0.01,
+            length: 2.0,
+            regional_var: 0.001,
+        }
+    }
+
+    #[test]
+    fn a_plane_is_regional_slope_and_a_rough_bed_local() {
+        // Along a plane dipping 0.2 along track: all regional.
+        let mut s = ReliefStats::new(2.0, 1.0, 500.0);
+        assert_eq!(s.prior(fallback()), fallback());
+        for k in 0..400 {
+            let y = k as f64 * 0.15;
+            s.push(0.0, y, 10.0 + 0.2 * y, None);
+        }
+        let p = s.prior(fallback());
+        assert!((p.regional_var - 0.04).abs() < 0.004, "{p:?}");
+        assert!(p.slope_var < 0.002, "{p:?}");
+        // A bed rippled with 3 m waves, 0.5 m high, no trend: local, little regional.
+        let mut s = ReliefStats::new(2.0, 1.0, 500.0);
+        for k in 0..800 {
+            let y = k as f64 * 0.15;
+            s.push(
+                0.0,
+                y,
+                10.0 + 0.5 * (y * std::f64::consts::TAU / 3.0).sin(),
+                None,
+            );
+        }
+        let p = s.prior(fallback());
+        assert!(p.slope_var > 0.2, "{p:?}");
+        assert!(p.regional_var < 0.05 * p.slope_var, "{p:?}");
+    }
+}
