@@ -93,6 +93,10 @@ pub struct ReconConfig {
     /// Spread (1σ) of the regional slope assumed before the track has shown it, degrees
     /// (`slope_prior_deg` is the local slopes' spread until then).
     pub regional_slope_deg: f64,
+    /// The same without DVL anchors, when nothing but the shading ever measures the slope
+    /// across the track, degrees: wide. Without anchors the points follow the shading-only
+    /// profile, and the fusion with this prior gives only their variance.
+    pub regional_slope_no_dvl_deg: f64,
     /// 1σ of the nadir anchor (altimeter + depth sensor), m.
     pub anchor_std: f64,
     /// Extra growth of the 1σ depth error per metre of ground range (model error the
@@ -140,12 +144,13 @@ impl Default for ReconConfig {
             pattern_memory_pings: 2000.0,
             albedo_window_pings: 50.0,
             albedo_highpass: 1.0,
-            albedo_std: 0.1,
+            albedo_std: 0.05,
             albedo_length: 10.0,
             relief_length: 2.0,
             relief_min_slope_deg: 1.0,
             relief_memory: 500.0,
             regional_slope_deg: 3.0,
+            regional_slope_no_dvl_deg: 10.0,
             anchor_std: 0.05,
             noise_growth: 0.02,
             shadow_std: 0.3,
@@ -257,6 +262,9 @@ impl ReconConfig {
         }
         if !(self.regional_slope_deg > 0.0 && self.regional_slope_deg < 45.0) {
             return Err("recon.regional_slope_deg must be in (0, 45)".into());
+        }
+        if !(self.regional_slope_no_dvl_deg > 0.0 && self.regional_slope_no_dvl_deg < 45.0) {
+            return Err("recon.regional_slope_no_dvl_deg must be in (0, 45)".into());
         }
         positive(self.anchor_std, "anchor_std")?;
         finite_ge0(self.noise_growth, "noise_growth")?;

@@ -140,9 +140,9 @@ struct Score {
 }
 
 /// RMSE against the true bed of the points within 15 m of their ping's nadir.
-fn reconstruct_and_score(bed: &Lakebed) -> Score {
+fn reconstruct_and_score(bed: &Lakebed, cfg: &ReconConfig) -> Score {
     let frame = LocalFrame::new(LatLon::new(45.0, 10.0));
-    let mut r = Reconstructor::new(ReconConfig::default(), frame);
+    let mut r = Reconstructor::new(cfg.clone(), frame);
     let pings = survey(bed, 7);
     let mut pts: Vec<DepthPoint> = Vec::new();
     let mut nadir_of = std::collections::HashMap::new();
@@ -179,29 +179,24 @@ fn reconstruct_and_score(bed: &Lakebed) -> Score {
 
 #[test]
 fn synthetic_beds_are_reconstructed_within_bounds() {
-    // Bounds on the RMSE within 15 m of nadir (2 % intensity noise, 5 cm altitude error).
-    // Measured: flat 0.053, slope 0.107, bump 0.170, ridge 0.569 m (0.094, 0.154, 0.555
-    // before the along-track albedo normalisation, which takes a little of the relief). The ridge, parallel to
-    // the lines, is partly absorbed into the learned beam pattern (every ping sees it at
-    // the same depression angle).
+    // Bounds on the RMSE within 15 m of nadir (2 % intensity noise, 5 cm altitude error, no
+    // DVL, so the points follow the shading-only profile). Measured: flat 0.053, slope 0.107,
+    // bump 0.161, ridge 0.566 m, 99–100 % within 2σ (the first fusion, used without DVL too,
+    // shrank this clean shading to 0.305 / 0.499 / 1.112). The ridge, parallel to the lines,
+    // is partly absorbed into the learned beam pattern (every ping sees it at the same
+    // depression angle).
     let cases = [
         ("flat", 0.08),
-        // 0.107 before the fusion; now 0.305: with no DVL the cross-track slope is only in
-        // the shading, which the fusion weighs against a 3° regional prior (albedo_std 0.1):
-        // a regression on this clean bed, the price of not trusting shading on textured ones.
-        ("slope", 0.35),
-        // 0.170 before the fusion, now 0.499 (93 % within 2σ): the mound's flanks are
-        // shrunk toward the relief prior learned from the nadir track — a regression.
-        ("bump", 0.55),
-        // 0.569 before the fusion, now 1.11 (73 % within 2σ): the ridge runs along the
-        // lines, so the nadir track never sees its relief and the learned prior shrinks the
-        // shading toward flat — a regression, reported in issue 12's note.
-        ("ridge", 1.2),
+        ("slope", 0.15),
+        ("bump", 0.20),
+        ("ridge", 0.60),
     ];
     let mut report = String::new();
     let scores: Vec<_> = cases
         .iter()
-        .map(|(name, _)| reconstruct_and_score(&Lakebed::built_in(name).unwrap()))
+        .map(|(name, _)| {
+            reconstruct_and_score(&Lakebed::built_in(name).unwrap(), &ReconConfig::default())
+        })
         .collect();
     for ((name, _), s) in cases.iter().zip(&scores) {
         report += &format!(
@@ -221,7 +216,7 @@ fn synthetic_beds_are_reconstructed_within_bounds() {
             s.rmse
         );
         // The noise variance is honest enough for the map: most errors within 2σ.
-        assert!(s.within_2_sigma > 0.5, "{name}\n{report}");
+        assert!(s.within_2_sigma > 0.9, "{name}\n{report}");
     }
 }
 
@@ -304,9 +299,9 @@ fn iver2_nadir_matches_depth_plus_altitude_and_depths_are_plausible() {
             "band {b}: median {med:+.2} m, median σ {s:.2} m, {} points; ",
             v.len()
         );
-        // Met within 10 m only. Measured: −0.23 / −0.50 / −1.19 / −1.92 / −3.51 m against σ
-        // 0.44 / 0.65 / 0.82 / 0.88 / 0.97 m: the far range of the real log still reads
-        // shallow, beyond its own σ (issue 12, not solved for real texture).
+        // Met within 10 m only. Measured: +0.02 / −0.26 / −1.23 / −1.42 / −1.94 m against σ
+        // 0.56 / 0.85 / 1.01 / 1.01 / 1.06 m: the far range of the real log still reads
+        // shallow, beyond its own σ past 10 m (issue 12, not solved without DVL anchors).
         if b <= 1 {
             assert!(med.abs() <= 2.0 * s + 0.5, "{trend}");
         }

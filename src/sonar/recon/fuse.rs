@@ -15,9 +15,6 @@
 //! correlated over [`REGIONAL_LENGTH`]: a slope seen at the anchors is carried a few tens of
 //! metres, not to infinity — a ridge's flank is not a plane).
 
-// Small dense 3×3 algebra: index loops read like the formulas.
-#![allow(clippy::needless_range_loop)]
-
 /// Correlation length of the regional slope along a profile, m.
 pub const REGIONAL_LENGTH: f64 = 15.0;
 
@@ -46,88 +43,106 @@ pub struct Obs {
 }
 
 type V3 = [f64; 3];
-type M3 = [[f64; 3]; 3];
+/// A symmetric 3×3 matrix as its upper triangle: `[p00, p01, p02, p11, p12, p22]`.
+type S3 = [f64; 6];
 
-fn mul(a: &M3, b: &M3) -> M3 {
-    let mut c = [[0.0; 3]; 3];
-    for i in 0..3 {
-        for j in 0..3 {
-            c[i][j] = a[i][0] * b[0][j] + a[i][1] * b[1][j] + a[i][2] * b[2][j];
-        }
+/// The transition over one step: `z += a·s + b·g`, `s *= φ`, `g *= ψ` (stored as
+/// `[a, b, φ, ψ]`; the rest of the matrix is 0 or 1).
+type Step = [f64; 4];
+
+/// `P·hᵀ` for the two measurement rows used: the slope (`[0, 1, 1]`) or the depth
+/// (`[1, 0, 0]`).
+#[inline]
+fn p_h(p: &S3, slope: bool) -> V3 {
+    if slope {
+        [p[1] + p[2], p[3] + p[4], p[4] + p[5]]
+    } else {
+        [p[0], p[1], p[2]]
     }
-    c
 }
 
-fn mul_t(a: &M3, b: &M3) -> M3 {
-    // a · bᵀ
-    let mut c = [[0.0; 3]; 3];
-    for i in 0..3 {
-        for j in 0..3 {
-            c[i][j] = a[i][0] * b[j][0] + a[i][1] * b[j][1] + a[i][2] * b[j][2];
-        }
-    }
-    c
-}
-
-fn mv(a: &M3, x: &V3) -> V3 {
-    [
-        a[0][0] * x[0] + a[0][1] * x[1] + a[0][2] * x[2],
-        a[1][0] * x[0] + a[1][1] * x[1] + a[1][2] * x[2],
-        a[2][0] * x[0] + a[2][1] * x[1] + a[2][2] * x[2],
-    ]
-}
-
-fn inv(a: &M3) -> Option<M3> {
-    let c = |i: usize, j: usize| {
-        let (i1, i2) = ((i + 1) % 3, (i + 2) % 3);
-        let (j1, j2) = ((j + 1) % 3, (j + 2) % 3);
-        a[i1][j1] * a[i2][j2] - a[i1][j2] * a[i2][j1]
+/// Scalar update of `(x, p)` with a slope (`h = [0, 1, 1]`) or depth (`h = [1, 0, 0]`)
+/// measurement `y` of variance `r`.
+#[inline]
+fn update(x: &mut V3, p: &mut S3, slope: bool, y: f64, r: f64) {
+    let ph = p_h(p, slope);
+    let (hx, hph) = if slope {
+        (x[1] + x[2], ph[1] + ph[2])
+    } else {
+        (x[0], ph[0])
     };
-    let det = a[0][0] * c(0, 0) + a[0][1] * c(0, 1) + a[0][2] * c(0, 2);
-    if det.abs() <= 1e-300 || !det.is_finite() {
-        return None;
-    }
-    let mut r = [[0.0; 3]; 3];
-    for (i, row) in r.iter_mut().enumerate() {
-        for (j, v) in row.iter_mut().enumerate() {
-            *v = c(j, i) / det;
-        }
-    }
-    Some(r)
-}
-
-/// Scalar update of `(x, p)` with the measurement `h·x = y` of variance `r`.
-fn update(x: &mut V3, p: &mut M3, h: V3, y: f64, r: f64) {
-    let ph = mv(p, &h);
-    let s = h[0] * ph[0] + h[1] * ph[1] + h[2] * ph[2] + r;
+    let s = hph + r;
     if s <= 0.0 || !s.is_finite() || !y.is_finite() {
         return;
     }
-    let innov = y - (h[0] * x[0] + h[1] * x[1] + h[2] * x[2]);
-    for i in 0..3 {
-        x[i] += ph[i] / s * innov;
-        for j in 0..3 {
-            p[i][j] -= ph[i] * ph[j] / s;
-        }
-    }
-    // Keep it symmetric against rounding.
-    for i in 0..3 {
-        for j in 0..i {
-            let m = 0.5 * (p[i][j] + p[j][i]);
-            p[i][j] = m;
-            p[j][i] = m;
-        }
-    }
+    let k = [ph[0] / s, ph[1] / s, ph[2] / s];
+    let innov = y - hx;
+    x[0] += k[0] * innov;
+    x[1] += k[1] * innov;
+    x[2] += k[2] * innov;
+    p[0] -= k[0] * ph[0];
+    p[1] -= k[0] * ph[1];
+    p[2] -= k[0] * ph[2];
+    p[3] -= k[1] * ph[1];
+    p[4] -= k[1] * ph[2];
+    p[5] -= k[2] * ph[2];
 }
 
-/// Working buffers, reused across pings.
+/// `F·P·Fᵀ` for the sparse transition `f`.
+#[inline]
+fn predict(p: &S3, f: &Step) -> S3 {
+    let [a, b, phi, psi] = *f;
+    let r0 = p[0] + a * p[1] + b * p[2];
+    let r1 = p[1] + a * p[3] + b * p[4];
+    let r2 = p[2] + a * p[4] + b * p[5];
+    [
+        r0 + a * r1 + b * r2,
+        phi * r1,
+        psi * r2,
+        phi * phi * p[3],
+        phi * psi * p[4],
+        psi * psi * p[5],
+    ]
+}
+
+/// Inverse of a symmetric 3×3 matrix (`None` when singular).
+#[inline]
+fn inv_sym(p: &S3) -> Option<S3> {
+    let [a, b, c, d, e, f] = *p;
+    // Cofactors of [[a b c] [b d e] [c e f]].
+    let c00 = d * f - e * e;
+    let c01 = c * e - b * f;
+    let c02 = b * e - c * d;
+    let det = a * c00 + b * c01 + c * c02;
+    if det.abs() <= 1e-300 || !det.is_finite() {
+        return None;
+    }
+    let id = 1.0 / det;
+    Some([
+        c00 * id,
+        c01 * id,
+        c02 * id,
+        (a * f - c * c) * id,
+        (b * c - a * e) * id,
+        (a * d - b * b) * id,
+    ])
+}
+
+/// Row `i`, column `j` of a symmetric matrix.
+#[inline]
+fn at(p: &S3, i: usize, j: usize) -> f64 {
+    const IDX: [[usize; 3]; 3] = [[0, 1, 2], [1, 3, 4], [2, 4, 5]];
+    p[IDX[i][j]]
+}
+
+/// Working buffers, reused across pings (no allocation per step once grown).
 #[derive(Debug, Default, Clone)]
 pub struct Smoother {
     xf: Vec<V3>,
-    pf: Vec<M3>,
+    pf: Vec<S3>,
     xp: Vec<V3>,
-    pp: Vec<M3>,
-    f: Vec<M3>,
+    pp: Vec<S3>,
+    f: Vec<Step>,
 }
 
 impl Smoother {
@@ -139,29 +154,24 @@ impl Smoother {
         if n == 0 {
             return;
         }
-        for b in [&mut self.xf, &mut self.xp] {
-            b.clear();
-        }
-        for b in [&mut self.pf, &mut self.pp, &mut self.f] {
-            b.clear();
-        }
+        self.xf.clear();
+        self.xp.clear();
+        self.pf.clear();
+        self.pp.clear();
+        self.f.clear();
         let sv = prior.slope_var.max(1e-8);
         let l = prior.length.max(0.05);
         let gv = prior.regional_var.max(0.0);
+        let lg = REGIONAL_LENGTH;
         let mut x: V3 = [0.0; 3];
-        let mut p: M3 = [[z0_var, 0.0, 0.0], [0.0, sv, 0.0], [0.0, 0.0, gv]];
+        let mut p: S3 = [z0_var, 0.0, 0.0, sv, 0.0, gv];
         let mut u_prev = 0.0f64;
         for o in obs {
             let d = (o.u - u_prev).max(0.0);
             u_prev = o.u.max(u_prev);
             let phi = (-d / l).exp();
-            let lg = REGIONAL_LENGTH;
-            let phg = (-d / lg).exp();
-            let f: M3 = [
-                [1.0, l * (1.0 - phi), lg * (1.0 - phg)],
-                [0.0, phi, 0.0],
-                [0.0, 0.0, phg],
-            ];
+            let psi = (-d / lg).exp();
+            let f: Step = [l * (1.0 - phi), lg * (1.0 - psi), phi, psi];
             // Integrated-OU process noise of each slope and its integral.
             let iou = |var: f64, l: f64, phi: f64| {
                 (
@@ -171,56 +181,75 @@ impl Smoother {
                 )
             };
             let (q_ss, q_zs, q_zz) = iou(sv, l, phi);
-            let (q_gg, q_zg, q_zz_g) = iou(gv, lg, phg);
-            x = mv(&f, &x);
-            p = mul_t(&mul(&f, &p), &f);
-            p[0][0] += q_zz + q_zz_g;
-            p[0][1] += q_zs;
-            p[1][0] += q_zs;
-            p[1][1] += q_ss;
-            p[0][2] += q_zg;
-            p[2][0] += q_zg;
-            p[2][2] += q_gg;
+            let (q_gg, q_zg, q_zz_g) = iou(gv, lg, psi);
+            x = [x[0] + f[0] * x[1] + f[1] * x[2], phi * x[1], psi * x[2]];
+            p = predict(&p, &f);
+            p[0] += q_zz + q_zz_g;
+            p[1] += q_zs;
+            p[2] += q_zg;
+            p[3] += q_ss;
+            p[5] += q_gg;
             self.f.push(f);
             self.xp.push(x);
             self.pp.push(p);
             if o.slope.is_finite() && o.slope_var.is_finite() && o.slope_var > 0.0 {
-                update(&mut x, &mut p, [0.0, 1.0, 1.0], o.slope, o.slope_var);
+                update(&mut x, &mut p, true, o.slope, o.slope_var);
             }
             if o.z.is_finite() && o.z_var.is_finite() && o.z_var > 0.0 {
-                update(&mut x, &mut p, [1.0, 0.0, 0.0], o.z, o.z_var);
+                update(&mut x, &mut p, false, o.z, o.z_var);
             }
             self.xf.push(x);
             self.pf.push(p);
         }
-        // Rauch–Tung–Striebel, backward.
+        // Rauch–Tung–Striebel, backward: C = Pf·Fᵀ·Pp⁻¹, xs = xf + C·(xs' − xp'),
+        // Ps = Pf + C·(Ps' − Pp')·Cᵀ.
         out.resize(n, (0.0, 0.0));
         let (mut xs, mut ps) = (self.xf[n - 1], self.pf[n - 1]);
-        out[n - 1] = (xs[0], ps[0][0].max(0.0));
+        out[n - 1] = (xs[0], ps[0].max(0.0));
         for k in (0..n - 1).rev() {
             let (xf, pf) = (self.xf[k], self.pf[k]);
             let (xp1, pp1, f1) = (self.xp[k + 1], self.pp[k + 1], self.f[k + 1]);
-            if let Some(ppi) = inv(&pp1) {
-                let c = mul(&mul_t(&pf, &f1), &ppi);
+            if let Some(pi) = inv_sym(&pp1) {
+                let [a, b, phi, psi] = f1;
+                let mut c = [[0.0f64; 3]; 3];
+                for (i, ci) in c.iter_mut().enumerate() {
+                    // Row i of Pf·Fᵀ.
+                    let m = [
+                        at(&pf, i, 0) + a * at(&pf, i, 1) + b * at(&pf, i, 2),
+                        phi * at(&pf, i, 1),
+                        psi * at(&pf, i, 2),
+                    ];
+                    for (j, cij) in ci.iter_mut().enumerate() {
+                        *cij = m[0] * at(&pi, 0, j) + m[1] * at(&pi, 1, j) + m[2] * at(&pi, 2, j);
+                    }
+                }
                 let dx = [xs[0] - xp1[0], xs[1] - xp1[1], xs[2] - xp1[2]];
-                let cdx = mv(&c, &dx);
-                let mut dp = ps;
-                for i in 0..3 {
-                    for j in 0..3 {
-                        dp[i][j] -= pp1[i][j];
+                let dp: S3 = std::array::from_fn(|i| ps[i] - pp1[i]);
+                // C·D, then (C·D)·Cᵀ (symmetric).
+                let mut cd = [[0.0f64; 3]; 3];
+                for (cdi, ci) in cd.iter_mut().zip(&c) {
+                    for (j, v) in cdi.iter_mut().enumerate() {
+                        *v = ci[0] * at(&dp, 0, j) + ci[1] * at(&dp, 1, j) + ci[2] * at(&dp, 2, j);
                     }
                 }
-                let cdp = mul_t(&mul(&c, &dp), &c);
-                for i in 0..3 {
-                    xs[i] = xf[i] + cdx[i];
-                    for j in 0..3 {
-                        ps[i][j] = pf[i][j] + cdp[i][j];
-                    }
+                let cdc = |i: usize, j: usize| {
+                    cd[i][0] * c[j][0] + cd[i][1] * c[j][1] + cd[i][2] * c[j][2]
+                };
+                for ((x, &f), ci) in xs.iter_mut().zip(&xf).zip(&c) {
+                    *x = f + ci[0] * dx[0] + ci[1] * dx[1] + ci[2] * dx[2];
                 }
+                ps = [
+                    pf[0] + cdc(0, 0),
+                    pf[1] + cdc(0, 1),
+                    pf[2] + cdc(0, 2),
+                    pf[3] + cdc(1, 1),
+                    pf[4] + cdc(1, 2),
+                    pf[5] + cdc(2, 2),
+                ];
             } else {
                 (xs, ps) = (xf, pf);
             }
-            out[k] = (xs[0], ps[0][0].max(0.0));
+            out[k] = (xs[0], ps[0].max(0.0));
         }
     }
 }

@@ -136,19 +136,10 @@ struct ProfPt {
     /// Output it (lit bed, not water, not shadow, in range).
     lit: bool,
     after_shadow: bool,
-    /// Slant range of the sample, m.
-    r: f64,
     /// The slope this sample's shading measures (dz/du, positive falling away; NaN where
     /// shading says nothing) and its noise variance, for the fusion.
     slope: f64,
     slope_var: f64,
-    /// The measured cos θ times the pattern value it was divided by (NaN: none; the fusion
-    /// divides again by the pattern where its profile sees the point), the smoothed slope the
-    /// inversion used, and the noise
-    /// of its shading ratio (variance; the slope's is this times tan² β).
-    cos_t: f64,
-    t_smooth: f64,
-    noise: f64,
 }
 
 /// The streaming shape-from-shading reconstructor.
@@ -168,6 +159,7 @@ pub struct Reconstructor {
     prof: Vec<ProfPt>,
     /// Smoothing scratch.
     tbar: Vec<f64>,
+    prefix: Vec<(f64, u32)>,
     qbuf: Vec<f64>,
     pred: Vec<f64>,
     /// Per side: variance of the shading ratio's small-scale noise (NaN until estimated).
@@ -181,6 +173,8 @@ pub struct Reconstructor {
     /// How the bed varies along the track (the fusion's relief prior).
     relief: ReliefStats,
     smoother: Smoother,
+    /// Some ping has come with DVL anchors (the cross-track slope is measured).
+    dvl_seen: bool,
     obs: Vec<fuse::Obs>,
     fused: Vec<(f64, f64)>,
 }
@@ -209,6 +203,7 @@ impl Reconstructor {
             scratch: Vec::new(),
             prof: Vec::new(),
             tbar: Vec::new(),
+            prefix: Vec::new(),
             qbuf: Vec::new(),
             pred: Vec::new(),
             qnoise: [f64::NAN; 2],
@@ -220,6 +215,7 @@ impl Reconstructor {
                 cfg.relief_memory,
             ),
             smoother: Smoother::default(),
+            dvl_seen: false,
             obs: Vec::new(),
             fused: Vec::new(),
             cfg,
@@ -332,10 +328,15 @@ impl Reconstructor {
     /// The relief prior the fusion uses now.
     fn relief_prior(&self) -> ReliefPrior {
         let tan2 = |deg: f64| deg.to_radians().tan().powi(2);
+        let regional = if self.dvl_seen {
+            self.cfg.regional_slope_deg
+        } else {
+            self.cfg.regional_slope_no_dvl_deg
+        };
         self.relief.prior(ReliefPrior {
             slope_var: tan2(self.cfg.slope_prior_deg),
             length: self.cfg.relief_length,
-            regional_var: tan2(self.cfg.regional_slope_deg),
+            regional_var: tan2(regional),
         })
     }
 

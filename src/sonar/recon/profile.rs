@@ -8,9 +8,6 @@ use crate::nav::Pose;
 use crate::points::DepthPoint;
 use crate::sonar::Ping;
 
-/// Rounds of placing the samples on the fused profile and fusing again.
-const FUSE_ITERATIONS: usize = 3;
-
 /// Largest relative reflectivity offset the along-track normalisation divides out.
 const ALBEDO_MAX: f64 = 0.25;
 
@@ -58,6 +55,7 @@ impl Reconstructor {
             _ => None,
         };
         self.relief.push(g.sx, g.sy, g.sz + g.v0 * g.cos_p, cross);
+        self.dvl_seen |= !anchors.is_empty();
         let prior = self.relief_prior();
         for si in 0..2 {
             self.smooth_shading(si, g);
@@ -112,46 +110,18 @@ impl Reconstructor {
             let n_anchors = self.place_anchors(anchors, side, z0);
             self.stats.anchors_used += n_anchors;
             self.smoother.run(&self.obs, prior, var0, &mut self.fused);
-            // Each sample lies where its slant-range circle meets the bed, and the shading
-            // measures the grazing angle there: both depend on the profile, which the fusion
-            // knows better than the shading-only integration (on a slope the two differ by
-            // metres near nadir, and a depression error feeds back into the slope). Place the
-            // samples on the fused profile, re-read their slopes, fuse again.
-            let tan_max = self.cfg.max_slope_deg.to_radians().tan();
-            let ti = self.table_of(si);
-            for _ in 0..FUSE_ITERATIONS {
-                let pat = &self.patterns[ti];
-                let floor = self.cfg.pattern_floor * pat.peak();
-                let mut u_prev = 0.0f64;
-                for ((o, p), &(dz, _)) in self.obs.iter_mut().zip(&self.prof).zip(&self.fused) {
-                    let v = (z0 + dz - g.sz) / g.cos_p;
-                    if p.r > v && v > 0.0 && v.is_finite() {
-                        o.u = (p.r * p.r - v * v).sqrt().max(u_prev);
-                    }
-                    u_prev = o.u;
-                    o.z = f64::NAN;
-                    if !p.cos_t.is_finite() {
-                        continue;
-                    }
-                    let sin_b = (v / p.r).clamp(0.02, 0.999);
-                    let Some(phi) = pat.value(g.key(s, sin_b)).filter(|&f| f > floor && f > 0.0)
-                    else {
-                        continue;
-                    };
-                    let tan_b = sin_b / (1.0 - sin_b * sin_b).sqrt();
-                    o.slope = -slope_from_shading(
-                        p.cos_t / phi / (sin_b * g.cos_p),
-                        tan_b,
-                        g.cos_p,
-                        p.t_smooth,
-                        -tan_max,
-                        tan_max.min(face_limit(tan_b)),
-                    );
-                    o.slope_var = p.noise * tan_b * tan_b;
-                }
-                self.place_anchors(anchors, side, z0);
-                self.smoother.run(&self.obs, prior, var0, &mut self.fused);
-            }
+            // Not iterated: placing the samples on the fused profile and re-reading their
+            // slopes at the depression seen there (as tried on the way to issue 12) helps
+            // steep planes but is a positive feedback on relief (a point too high looks more
+            // grazing and reads as a steeper rise): on the simulator's paper site and ridge it
+            // ran 1.3-2x worse than the flat guess, and it cost 4 smoother runs a side.
+            // Without DVL anchors nothing absolute beside the track checks the fusion's
+            // relief prior: a narrow one shrinks clean shading toward flat, a wide one lets
+            // texture read as a regional slope pull even the near range off (the Iver2 log).
+            // There the points follow the shading-only profile (its own Wiener shrink per
+            // sample) and the fusion, with the wide `regional_slope_no_dvl_deg` prior, says
+            // only how uncertain they are.
+            let fused_depth = self.dvl_seen;
             for ((p, o), &(dz, zvar)) in self
                 .prof
                 .iter()
@@ -163,7 +133,11 @@ impl Reconstructor {
                 if !(u.is_finite() && p.v.is_finite() && u >= 0.0 && dz.is_finite()) {
                     continue; // absurd geometry (e.g. an altitude of 1e300): no point
                 }
-                let v = (z0 + dz - g.sz) / g.cos_p;
+                let v = if fused_depth {
+                    (z0 + dz - g.sz) / g.cos_p
+                } else {
+                    p.v
+                };
                 let slope2 = (p.tan_a * p.tan_a).min(tan_max2);
                 let mut var = zvar + pos_var * slope2 + (growth * u).powi(2);
                 if p.after_shadow {
@@ -172,7 +146,7 @@ impl Reconstructor {
                 out.push(DepthPoint {
                     x: g.sx + s * u * g.stbd.0 + v * g.sin_p * g.fwd.0,
                     y: g.sy + s * u * g.stbd.1 + v * g.sin_p * g.fwd.1,
-                    depth: z0 + dz,
+                    depth: g.sz + v * g.cos_p,
                     noise_var: Some(var),
                     t: Some(t),
                 });
@@ -240,7 +214,12 @@ impl Reconstructor {
         }
         self.estimate_shading_noise(si);
         self.normalise_albedo(si, g);
-        smooth_f64(&self.qbuf, self.cfg.smooth_samples / 2, &mut self.tbar);
+        smooth_f64(
+            &self.qbuf,
+            self.cfg.smooth_samples / 2,
+            &mut self.prefix,
+            &mut self.tbar,
+        );
         self.sm[si].clear();
         for (k, &i) in self.dec[si].iter().enumerate() {
             let (p, q) = (self.pred[k], self.tbar[k]);
@@ -343,12 +322,12 @@ impl Reconstructor {
         let corr = cfg.smooth_samples as f64;
         // Reflectivity error coherent over `albedo_length`: as white noise per sample, its
         // variance times 2L/Δu.
-        let albedo_white = cfg.albedo_std * cfg.albedo_std * 2.0 * cfg.albedo_length;
+        let albedo_var = cfg.albedo_std * cfg.albedo_std;
+        let albedo_white = albedo_var * 2.0 * cfg.albedo_length;
         let feedback = cfg.depression_feedback;
         // Running mean of the slope over ~2 m: the even non-linear term of the inversion.
         let keep_t = (-g.dr / 2.0).exp();
         let mut t_smooth = 0.0f64;
-        let albedo_var = cfg.albedo_std * cfg.albedo_std;
         let dec = &self.sm[si];
         for (k, &i) in dec.iter().enumerate() {
             let r = g.r0 + (k as f64 + 0.5) * g.dr;
@@ -371,7 +350,6 @@ impl Reconstructor {
                 water += 1;
             }
             let (mut m_slope, mut m_var, mut m_tan2) = (f64::NAN, f64::NAN, 0.0f64);
-            let (mut m_c, mut m_ts) = (f64::NAN, 0.0f64);
             if sin_b >= sin_cone {
                 // Near nadir: shading cannot tell slopes apart; continue flat.
                 (sa, ca) = (0.0, 1.0);
@@ -412,7 +390,6 @@ impl Reconstructor {
                         m_slope = -t_raw;
                         m_var = qnoise * corr * tan_b * tan_b;
                         m_tan2 = tan_b * tan_b;
-                        (m_c, m_ts) = (c * phi, t_smooth);
                         t_smooth = keep_t * t_smooth + (1.0 - keep_t) * t;
                         ca = 1.0 / (1.0 + t * t).sqrt();
                         sa = t * ca;
@@ -435,12 +412,8 @@ impl Reconstructor {
                 tan_a: sa / ca.max(1e-6),
                 lit,
                 after_shadow,
-                r,
                 slope: m_slope,
                 slope_var: m_var,
-                cos_t: m_c,
-                t_smooth: m_ts,
-                noise: nq,
             });
         }
         if count {
@@ -453,15 +426,17 @@ impl Reconstructor {
 
 /// Steepest slope that can face a sonar seen at depression `tan β`: α ≤ 88° − β.
 fn face_limit(tan_b: f64) -> f64 {
-    let t88 = 88f64.to_radians().tan();
-    (t88 - tan_b) / (1.0 + t88 * tan_b)
+    // tan 88°.
+    const T88: f64 = 28.636_253_282_915_604;
+    (T88 - tan_b) / (1.0 + T88 * tan_b)
 }
 
-/// Centred moving mean of the finite values within ±`half` (NaN where there are none).
-fn smooth_f64(src: &[f64], half: usize, out: &mut Vec<f64>) {
+/// Centred moving mean of the finite values within ±`half` (NaN where there are none);
+/// `pre` is scratch for the prefix sums.
+fn smooth_f64(src: &[f64], half: usize, pre: &mut Vec<(f64, u32)>, out: &mut Vec<f64>) {
     out.clear();
     let n = src.len();
-    let mut pre = Vec::with_capacity(n + 1);
+    pre.clear();
     let (mut s, mut c) = (0.0f64, 0u32);
     pre.push((s, c));
     for &v in src {

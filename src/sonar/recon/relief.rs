@@ -50,21 +50,23 @@ impl ReliefStats {
             return;
         }
         // A jump (a new line, a gap): start the track afresh.
+        // Squared distances: the walk back along the track is per ping (no hypot per step).
+        let d2 = |px: f64, py: f64| (x - px) * (x - px) + (y - py) * (y - py);
         if let Some(&(px, py, _)) = self.track.back() {
-            if (x - px).hypot(y - py) > 5.0 {
+            if d2(px, py) > 25.0 {
                 self.track.clear();
             }
         }
         let mut found = [false, false];
         for &(px, py, pz) in self.track.iter().rev() {
-            let d = (x - px).hypot(y - py);
+            let dd = d2(px, py);
             for (k, (lag, acc)) in [(SHORT, &mut self.short), (LONG, &mut self.long)]
                 .into_iter()
                 .enumerate()
             {
-                if !found[k] && d >= lag {
+                if !found[k] && dd >= lag * lag {
                     found[k] = true;
-                    let s = (depth - pz) / d;
+                    let s = (depth - pz) / dd.sqrt();
                     acc.0 = acc.0 * self.keep + 1.0;
                     acc.1 = acc.1 * self.keep + s * s;
                 }
@@ -81,7 +83,7 @@ impl ReliefStats {
         }
         self.track.push_back((x, y, depth));
         while let Some(&(px, py, _)) = self.track.front() {
-            if (x - px).hypot(y - py) > LONG + 2.0 && self.track.len() > 2 {
+            if d2(px, py) > (LONG + 2.0) * (LONG + 2.0) && self.track.len() > 2 {
                 self.track.pop_front();
             } else {
                 break;
