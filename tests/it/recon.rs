@@ -18,6 +18,8 @@ use std::process::Output;
 
 use crate::common::{data, need_data, run};
 
+mod terrain;
+
 /// `bathyplan recon --sonar SONAR --out OUT` plus `extra` arguments.
 fn recon(sonar: &Path, out: &Path, extra: &[&str]) -> Output {
     let mut args = vec![
@@ -138,9 +140,9 @@ struct Score {
 }
 
 /// RMSE against the true bed of the points within 15 m of their ping's nadir.
-fn reconstruct_and_score(bed: &Lakebed) -> Score {
+fn reconstruct_and_score(bed: &Lakebed, cfg: &ReconConfig) -> Score {
     let frame = LocalFrame::new(LatLon::new(45.0, 10.0));
-    let mut r = Reconstructor::new(ReconConfig::default(), frame);
+    let mut r = Reconstructor::new(cfg.clone(), frame);
     let pings = survey(bed, 7);
     let mut pts: Vec<DepthPoint> = Vec::new();
     let mut nadir_of = std::collections::HashMap::new();
@@ -177,11 +179,12 @@ fn reconstruct_and_score(bed: &Lakebed) -> Score {
 
 #[test]
 fn synthetic_beds_are_reconstructed_within_bounds() {
-    // Bounds on the RMSE within 15 m of nadir (2 % intensity noise, 5 cm altitude error).
-    // Measured: flat 0.053, slope 0.107, bump 0.170, ridge 0.569 m (0.094, 0.154, 0.555
-    // before the along-track albedo normalisation, which takes a little of the relief). The ridge, parallel to
-    // the lines, is partly absorbed into the learned beam pattern (every ping sees it at
-    // the same depression angle).
+    // Bounds on the RMSE within 15 m of nadir (2 % intensity noise, 5 cm altitude error, no
+    // DVL, so the points follow the shading-only profile). Measured: flat 0.053, slope 0.107,
+    // bump 0.161, ridge 0.566 m, 99–100 % within 2σ (the first fusion, used without DVL too,
+    // shrank this clean shading to 0.305 / 0.499 / 1.112). The ridge, parallel to the lines,
+    // is partly absorbed into the learned beam pattern (every ping sees it at the same
+    // depression angle).
     let cases = [
         ("flat", 0.08),
         ("slope", 0.15),
@@ -189,15 +192,23 @@ fn synthetic_beds_are_reconstructed_within_bounds() {
         ("ridge", 0.60),
     ];
     let mut report = String::new();
-    for (name, bound) in cases {
-        let bed = Lakebed::built_in(name).unwrap();
-        let s = reconstruct_and_score(&bed);
+    let scores: Vec<_> = cases
+        .iter()
+        .map(|(name, _)| {
+            reconstruct_and_score(&Lakebed::built_in(name).unwrap(), &ReconConfig::default())
+        })
+        .collect();
+    for ((name, _), s) in cases.iter().zip(&scores) {
         report += &format!(
             "{name}: RMSE {:.3} m over {} points, {:.0} % within 2σ\n",
             s.rmse,
             s.points,
             100.0 * s.within_2_sigma
         );
+    }
+    eprintln!("{report}");
+    for ((name, bound), s) in cases.iter().zip(&scores) {
+        let bound = *bound;
         assert!(s.points > 30_000, "{report}");
         assert!(
             s.rmse < bound,
@@ -205,9 +216,8 @@ fn synthetic_beds_are_reconstructed_within_bounds() {
             s.rmse
         );
         // The noise variance is honest enough for the map: most errors within 2σ.
-        assert!(s.within_2_sigma > 0.5, "{name}\n{report}");
+        assert!(s.within_2_sigma > 0.9, "{name}\n{report}");
     }
-    eprintln!("{report}");
 }
 
 fn iver2_pings() -> Option<Vec<Ping>> {
@@ -247,6 +257,7 @@ fn iver2_nadir_matches_depth_plus_altitude_and_depths_are_plausible() {
     // altitude: median difference under 20 cm, 90 % within 70 cm (measured 0.12 / 0.38 m).
     let mut near = Vec::new();
     let mut swath = Vec::new();
+    let mut bands: [Vec<(f64, f64)>; 5] = Default::default();
     for p in &pts {
         let key = (p.t.unwrap() * 1e6).round() as u64;
         let Some(&(_, _, z0, pose)) = nadir
@@ -265,7 +276,37 @@ fn iver2_nadir_matches_depth_plus_altitude_and_depths_are_plausible() {
         if across < 15.0 {
             swath.push(p.depth);
         }
+        if let Some(b) = [5.0, 10.0, 15.0, 20.0, 30.0]
+            .iter()
+            .position(|&hi| across < hi)
+        {
+            bands[b].push((p.depth - z0, p.noise_var.unwrap().sqrt()));
+        }
     }
+    // Point depth minus nadir depth by across-track band (issue 12): median and the points'
+    // own median σ, printed.
+    let mut trend = String::new();
+    for (b, v) in bands.iter_mut().enumerate() {
+        if v.is_empty() {
+            continue;
+        }
+        v.sort_by(|a, b| a.0.total_cmp(&b.0));
+        let med = v[v.len() / 2].0;
+        let mut sig: Vec<f64> = v.iter().map(|x| x.1).collect();
+        sig.sort_by(f64::total_cmp);
+        let s = sig[sig.len() / 2];
+        trend += &format!(
+            "band {b}: median {med:+.2} m, median σ {s:.2} m, {} points; ",
+            v.len()
+        );
+        // Met within 10 m only. Measured: +0.02 / −0.26 / −1.23 / −1.42 / −1.94 m against σ
+        // 0.56 / 0.85 / 1.01 / 1.01 / 1.06 m: the far range of the real log still reads
+        // shallow, beyond its own σ past 10 m (issue 12, not solved without DVL anchors).
+        if b <= 1 {
+            assert!(med.abs() <= 2.0 * s + 0.5, "{trend}");
+        }
+    }
+    eprintln!("iver2 depth − nadir by band: {trend}");
     near.sort_by(f64::total_cmp);
     swath.sort_by(f64::total_cmp);
     let q = |v: &[f64], f: f64| v[((v.len() - 1) as f64 * f) as usize];
