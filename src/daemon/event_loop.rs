@@ -665,29 +665,15 @@ pub async fn run(
                             }
                         });
                     }
-                    Action::Decide {
-                        gen,
-                        done,
-                        first,
-                        kept,
-                        to_plan,
-                        flown,
-                    } => {
+                    Action::Decide(req) => {
                         decided_at = Some(Instant::now());
                         tracing::info!(
-                            done,
-                            to_plan,
-                            first,
+                            done = req.done,
+                            to_plan = req.to_plan,
+                            first = req.first,
                             "surfaced at a decision point; deciding"
                         );
-                        let _ = jobs.send(Job::Decide {
-                            gen,
-                            done,
-                            first,
-                            kept,
-                            to_plan,
-                            flown,
-                        });
+                        let _ = jobs.send(Job::Decide(req));
                     }
                     Action::CheckMission { upload } => {
                         check_inflight = true;

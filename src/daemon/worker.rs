@@ -16,6 +16,7 @@ use crate::geo::LocalFrame;
 use crate::gp::learn::{learn, LearnOptions};
 use crate::gp::{DepthMap, Hyper, MapConfig, TrainingSet};
 use crate::grid::{Grid, GridMap};
+use crate::mission::machine::DecideRequest;
 use crate::nav::{DvlRecord, GpsFix};
 use crate::plan::{Dive, PlanConfig, PlanFile, PlanRequest};
 use crate::points::DepthPoint;
@@ -34,15 +35,8 @@ pub enum Job {
     Snapshot {
         done: usize,
     },
-    /// Decide at the surfacing after `done` dives (see [`crate::mission::Action::Decide`]).
-    Decide {
-        gen: u64,
-        done: usize,
-        first: bool,
-        kept: Vec<Dive>,
-        to_plan: usize,
-        flown: Vec<Dive>,
-    },
+    /// Decide at a surfacing (the mission machine's [`DecideRequest`]).
+    Decide(DecideRequest),
     /// Recovery: map with these (journaled) hyperparameters from here on, and number new
     /// plans after the `plans` already made.
     Restore {
@@ -228,14 +222,7 @@ impl Worker {
                 Ok(r) => vec![Reply::Snapshot(r)],
                 Err(e) => vec![Reply::Warning(e)],
             },
-            Job::Decide {
-                gen,
-                done,
-                first,
-                kept,
-                to_plan,
-                flown,
-            } => vec![self.decide(gen, done, first, kept, to_plan, flown)],
+            Job::Decide(req) => vec![self.decide(req)],
             Job::Restore { hyper, plans } => {
                 self.plans = self.plans.max(plans);
                 match hyper.map(|h| (self.map.set_hyper(h.clone(), None), h)) {
@@ -343,15 +330,15 @@ impl Worker {
         Ok(Some(change))
     }
 
-    fn decide(
-        &mut self,
-        gen: u64,
-        done: usize,
-        first: bool,
-        kept: Vec<Dive>,
-        to_plan: usize,
-        flown: Vec<Dive>,
-    ) -> Reply {
+    fn decide(&mut self, req: DecideRequest) -> Reply {
+        let DecideRequest {
+            gen,
+            done,
+            first,
+            kept,
+            to_plan,
+            flown,
+        } = req;
         let t0 = Instant::now();
         let failed = |error: String| Reply::PlanFailed { gen, error };
         let mut timings = Timings::default();

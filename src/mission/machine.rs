@@ -97,15 +97,8 @@ pub enum Action {
     Upload { upload: u32, dives: Vec<Dive> },
     /// Dive `done` (1-based count of dives flown) ended: refresh the map and snapshot it.
     Snapshot { done: usize },
-    /// Decide at the surfacing after `done` dives: keep `kept` or plan `to_plan` dives fresh.
-    Decide {
-        gen: u64,
-        done: usize,
-        first: bool,
-        kept: Vec<Dive>,
-        to_plan: usize,
-        flown: Vec<Dive>,
-    },
+    /// Decide at the surfacing after `done` dives (the worker's job as it is).
+    Decide(DecideRequest),
     /// The autopilot came back after a loss: ask whether it still holds upload `upload`.
     CheckMission { upload: u32 },
     /// After a restart the autopilot was found flying upload `upload`: follow it (its
@@ -117,6 +110,18 @@ pub enum Action {
     Say(String),
     /// The mission is over; `status` is `"completed"` or the reason.
     Finish { status: String },
+}
+
+/// A decision to take at a surfacing: keep `kept` or plan `to_plan` dives fresh, after
+/// `done` dives (`flown`); `first` when no plan was made yet; `gen` tags the answer.
+#[derive(Debug, Clone, PartialEq)]
+pub struct DecideRequest {
+    pub gen: u64,
+    pub done: usize,
+    pub first: bool,
+    pub kept: Vec<Dive>,
+    pub to_plan: usize,
+    pub flown: Vec<Dive>,
 }
 
 /// Fixed settings of a mission.
@@ -492,14 +497,14 @@ impl Machine {
         }
         self.gen += 1;
         self.phase = Phase::Deciding;
-        vec![Action::Decide {
+        vec![Action::Decide(DecideRequest {
             gen: self.gen,
             done,
             first: self.plans == 0,
             kept: self.pending.iter().map(MissionDive::dive).collect(),
             to_plan: self.s.budget - done,
             flown: self.flown.iter().map(MissionDive::dive).collect(),
-        }]
+        })]
     }
 
     /// How long the rest of the batch may take: twice its flying time (transits included,

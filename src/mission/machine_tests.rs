@@ -50,9 +50,9 @@ fn fly(m: &mut Machine) -> (Vec<usize>, Vec<usize>, String) {
                     queue.extend(m.handle(Event::Surfaced { upload, index }));
                 }
             }
-            Action::Decide {
+            Action::Decide(DecideRequest {
                 gen, done, to_plan, ..
-            } => {
+            }) => {
                 decides.push(done);
                 plan_id += 1;
                 queue.extend(m.handle(Event::Decided {
@@ -123,7 +123,7 @@ fn selective_keep_flies_the_kept_remainder() {
         upload: 1,
         index: 0,
     });
-    let Some(Action::Decide { gen, first, .. }) = a.last().cloned() else {
+    let Some(Action::Decide(DecideRequest { gen, first, .. })) = a.last().cloned() else {
         panic!("{a:?}")
     };
     assert!(first);
@@ -149,9 +149,9 @@ fn selective_keep_flies_the_kept_remainder() {
         upload: 2,
         index: 0,
     });
-    let Some(Action::Decide {
+    let Some(Action::Decide(DecideRequest {
         gen, first, kept, ..
-    }) = a.last().cloned()
+    })) = a.last().cloned()
     else {
         panic!("{a:?}")
     };
@@ -204,7 +204,7 @@ fn stale_answers_and_duplicate_surfacings_are_ignored() {
         upload: 1,
         index: 1,
     });
-    let Some(Action::Decide { gen, .. }) = a.last().cloned() else {
+    let Some(Action::Decide(DecideRequest { gen, .. })) = a.last().cloned() else {
         panic!("{a:?}")
     };
     assert!(m
@@ -330,7 +330,7 @@ fn planning_failure_falls_back_to_the_kept_plan_or_ends() {
         upload: 1,
         index: 0,
     });
-    let Some(Action::Decide { gen, .. }) = a.last().cloned() else {
+    let Some(Action::Decide(DecideRequest { gen, .. })) = a.last().cloned() else {
         panic!()
     };
     let a = m.handle(Event::PlanFailed {
@@ -466,11 +466,11 @@ fn a_restored_machine_follows_or_reuploads_its_batch_and_redecides() {
     assert!(
         matches!(
             &a[..],
-            [Action::Decide {
+            [Action::Decide(DecideRequest {
                 done: 1,
                 to_plan: 2,
                 ..
-            }]
+            })]
         ),
         "{a:?}"
     );
