@@ -241,7 +241,16 @@ mod tests {
         .await
         .unwrap();
         assert!(ok, "a ping read after the port came back");
-        let s = st.borrow().clone();
+        // The stats are published just after the records are handed on: wait for them.
+        let mut st = st;
+        let s = tokio::time::timeout(
+            Duration::from_secs(20),
+            st.wait_for(|s| s.records >= 2 && s.reopens >= 1),
+        )
+        .await
+        .expect("stats published")
+        .unwrap()
+        .clone();
         assert!(s.reopens >= 1 && s.connected, "{s:?}");
         assert!(s.records >= 2);
         trigger.trigger();

@@ -466,8 +466,10 @@ impl Writer {
                 self.events_ok = false;
                 self.stats.last_error = None;
             }
+            // Counted before the state is published, so whoever sees "full" sees the drop.
+            self.drop_rec(n);
             self.set_state(JournalState::Full, msg);
-            return self.drop_rec(n);
+            return;
         }
         self.seq += 1;
         let w = match lane {

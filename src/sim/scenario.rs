@@ -90,13 +90,8 @@ pub struct SonarSettings {
     pub noise_floor: f64,
 }
 
-/// Which DVL wire format the DVL stream uses.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(rename_all = "lowercase")]
-pub enum DvlFormat {
-    Pd0,
-    Wrz,
-}
+/// Which DVL wire format the DVL stream uses (the one definition of the format names).
+pub use crate::formats::DvlFormat;
 
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
