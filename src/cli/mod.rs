@@ -17,6 +17,7 @@ pub mod map;
 pub mod monitor;
 pub mod plan;
 pub mod recon;
+pub mod replay;
 pub mod run;
 pub mod sim;
 pub mod upload;
@@ -73,6 +74,8 @@ pub enum Command {
     Experiment(experiment::Args),
     /// The onboard daemon: map while diving, decide and re-plan at each surfacing, upload.
     Run(run::Args),
+    /// Run a `bathyplan run` journal through the same pipeline again (its config or another).
+    Replay(replay::Args),
 }
 
 /// Entry point for `main.rs`.
@@ -113,6 +116,7 @@ pub fn load_config(path: Option<&PathBuf>) -> anyhow::Result<Config> {
 
 fn run(cli: Cli) -> anyhow::Result<()> {
     let cfg = load_config(cli.config.as_ref())?;
+    let config_given = cli.config.is_some();
     match cli.command {
         Command::Demo(a) => demo::run(a, &cfg),
         Command::Map(a) => map::run(a, &cfg),
@@ -125,5 +129,6 @@ fn run(cli: Cli) -> anyhow::Result<()> {
         Command::Sim(a) => sim::run(a, &cfg),
         Command::Experiment(a) => experiment::run(a, &cfg),
         Command::Run(a) => run::run(a, &cfg),
+        Command::Replay(a) => replay::run(a, config_given.then_some(cfg)),
     }
 }

@@ -9,7 +9,6 @@ use std::time::{Duration, Instant};
 use serde::Serialize;
 use tokio::sync::{mpsc, oneshot, watch};
 
-use crate::gp::Hyper;
 use crate::link::dialect::{BathyplanState, MavMessage, MavSeverity, STATUSTEXT_DATA};
 use crate::link::mission::{build, Mission, MissionOptions, Vertical};
 use crate::link::monitor::{MonitorEvent, VehicleState};
@@ -27,6 +26,9 @@ use super::shutdown;
 use super::state_dir::StateDir;
 use super::worker::{Job, Reply, SnapshotReport, Worker, WorkerSetup, WorkerShared};
 use crate::journal::{Journal, Port as JPort, Stamp};
+
+/// The journal event kind written at every start: `config` (TOML), `origin`, `initial`.
+pub const START_EVENT: &str = "start";
 
 /// `mission.json`: how the mission ended.
 #[derive(Debug, Clone, Serialize)]
@@ -195,24 +197,7 @@ pub async fn run(
     // The worker thread.
     let shared = Arc::new(WorkerShared::default());
     let m = &cfg.mission;
-    let setup = WorkerSetup {
-        frame: p.frame,
-        grid: p.grid,
-        map: cfg.map.clone(),
-        plan: cfg.plan.clone(),
-        recon: cfg.recon.clone(),
-        policy: cfg.policy.clone(),
-        prior: Hyper::new(
-            m.prior_signal_std,
-            m.prior_noise_std,
-            vec![m.prior_length_scale; 2],
-        ),
-        learn_min_points: m.learn_min_points,
-        learn_points: m.learn_points,
-        plan_time_limit: Duration::from_secs_f64(m.plan_time_limit_s),
-        origin: [p.origin.lat, p.origin.lon],
-        seed: cfg.map.seed,
-    };
+    let setup = WorkerSetup::from_config(cfg, p.frame, p.grid);
     let worker = Worker::new(setup, state.clone(), shared.clone()).map_err(DaemonError::Config)?;
     let (jobs, jobs_rx) = crossbeam_channel::unbounded::<Job>();
     let (reply_tx, mut replies) = mpsc::unbounded_channel::<Reply>();
@@ -256,6 +241,16 @@ pub async fn run(
         });
     }
     let recoveries = rec.earlier_recoveries + u64::from(resumed);
+    // What `bathyplan replay` needs to run this mission again: the config and the frame.
+    journal.append_event_json(
+        START_EVENT,
+        Stamp::now(),
+        &serde_json::json!({
+            "config": toml::to_string(cfg).ok(),
+            "origin": [p.origin.lat, p.origin.lon],
+            "initial": p.initial.len(),
+        }),
+    );
 
     // Sensor readers.
     let (sonar_st_tx, sonar_st) = watch::channel(PortStats::default());
@@ -414,21 +409,8 @@ pub async fn run(
                     last_snapshot = Some(s);
                 }
                 Some(Reply::Decided { gen, choice, plan_id, dives, record }) => {
-                    let line = serde_json::json!({
-                        "dive": record.dive,
-                        "policy": policy,
-                        "decision": record.decision,
-                        "reason": record.reason,
-                        "total_variance": record.figures.total_variance,
-                        "kept_reduction": record.figures.kept_reduction,
-                        "fresh_reduction": record.figures.fresh_reduction,
-                        "hyper_change": record.figures.hyper_change,
-                        "hyper": record.hyper,
-                        "relearned": record.relearned,
-                        "plan_id": record.plan_id,
-                        "timings_ms": record.timings_ms,
-                        "unix_time": unix_s(),
-                    });
+                    let mut line = super::worker::decision_line(&policy, &record);
+                    line["unix_time"] = serde_json::json!(unix_s());
                     journal.append_event_json("decision", Stamp::now(), &line);
                     if let Err(e) = state.append_jsonl("decisions.jsonl", &line) {
                         tracing::error!(error = %e, "decision not recorded");

@@ -15,6 +15,7 @@
 
 pub mod notify;
 pub mod recovery;
+pub mod replay;
 pub mod sensors;
 pub mod shutdown;
 pub mod state_dir;

@@ -10,7 +10,7 @@ use serde::Serialize;
 
 use crate::formats::{DvlFormat, SonarFormat};
 use crate::gp::Hyper;
-use crate::journal::{self, JournalError, Port, Record};
+use crate::journal::{self, BytesRecord, JournalError, Port, Record};
 use crate::link::codec::Decoder as FrameDecoder;
 use crate::link::machine::Input;
 use crate::link::monitor::{Monitor, MonitorEvent};
@@ -94,60 +94,76 @@ pub fn rebuild(
             plans: out.plans_made,
         });
     }
-    let mut sonar_dec = sonar.decoder();
-    let mut dvl_dec = dvl.decoder();
-    let mut frames = FrameDecoder::new();
-    let mut monitor = Monitor::new(autopilot_system_id);
+    let mut dec = StreamDecoders::new(sonar, dvl, autopilot_system_id);
     let mut records = reader.records();
     for rec in records.by_ref() {
         let rec = rec?;
         out.records += 1;
-        let b = match rec {
-            Record::Bytes(b) => b,
-            // A restart: the bytes after it are new streams, not the continuation of the
-            // cut-off ones (whose unfinished tails are counted as dropped).
-            Record::Event(e) if e.kind == RECOVERED_EVENT => {
-                sonar_dec.finish();
-                while let Some(p) = sonar_dec.next_record() {
-                    out.sonar_pings += 1;
-                    feed(ping_job(p, e.wall_us));
-                }
-                dvl_dec.finish();
-                while let Some(d) = dvl_dec.next_record() {
-                    out.dvl_records += 1;
-                    feed(dvl_job(d, e.wall_us));
-                }
-                out.dropped_bytes +=
-                    sonar_dec.drops().total_bytes() + dvl_dec.drops().total_bytes();
-                sonar_dec = sonar.decoder();
-                dvl_dec = dvl.decoder();
-                frames = FrameDecoder::new();
-                continue;
-            }
-            Record::Event(_) => continue,
-        };
+        match rec {
+            Record::Bytes(b) => dec.bytes(&b, &mut feed),
+            Record::Event(e) if e.kind == RECOVERED_EVENT => dec.restart(e.wall_us, &mut feed),
+            Record::Event(_) => {}
+        }
+    }
+    out.sonar_pings = dec.pings;
+    out.dvl_records = dec.dvl_records;
+    out.gps_fixes = dec.fixes;
+    out.damaged_bytes = records.damaged_bytes() + events.damaged_bytes();
+    out.dropped_bytes = dec.dropped_bytes();
+    out.dives_flown = out.saved.as_ref().map_or(0, |s| s.flown.len());
+    Ok(out)
+}
+
+/// The journal's port bytes back into records, as the live readers decode them: sonar and DVL
+/// records become worker jobs, the autopilot's messages go through a link monitor for the GPS
+/// fixes. Shared by recovery and replay.
+pub struct StreamDecoders {
+    sonar_format: SonarFormat,
+    dvl_format: DvlFormat,
+    sonar: Box<dyn Decoder<Record = crate::sonar::Ping> + Send>,
+    dvl: crate::formats::DvlDecoder,
+    frames: FrameDecoder,
+    monitor: Monitor,
+    dropped_earlier: u64,
+    pub pings: u64,
+    pub dvl_records: u64,
+    pub fixes: u64,
+}
+
+impl StreamDecoders {
+    pub fn new(sonar: SonarFormat, dvl: DvlFormat, autopilot_system_id: u8) -> Self {
+        StreamDecoders {
+            sonar_format: sonar,
+            dvl_format: dvl,
+            sonar: sonar.decoder(),
+            dvl: dvl.decoder(),
+            frames: FrameDecoder::new(),
+            monitor: Monitor::new(autopilot_system_id),
+            dropped_earlier: 0,
+            pings: 0,
+            dvl_records: 0,
+            fixes: 0,
+        }
+    }
+
+    /// One journaled read.
+    pub fn bytes(&mut self, b: &BytesRecord, feed: &mut impl FnMut(Job)) {
         match b.port {
             Port::Sonar => {
-                sonar_dec.push(&b.bytes);
-                while let Some(p) = sonar_dec.next_record() {
-                    out.sonar_pings += 1;
-                    feed(ping_job(p, b.wall_us));
-                }
+                self.sonar.push(&b.bytes);
+                self.drain_sonar(b.wall_us, feed);
             }
             Port::Dvl => {
-                dvl_dec.push(&b.bytes);
-                while let Some(d) = dvl_dec.next_record() {
-                    out.dvl_records += 1;
-                    feed(dvl_job(d, b.wall_us));
-                }
+                self.dvl.push(&b.bytes);
+                self.drain_dvl(b.wall_us, feed);
             }
             Port::Autopilot => {
-                frames.push(&b.bytes);
-                while let Some(f) = frames.next() {
+                self.frames.push(&b.bytes);
+                while let Some(f) = self.frames.next() {
                     let input = Input::Message(f.system_id(), f.component_id(), &f.message);
-                    for ev in monitor.handle(b.wall_us, input).events {
+                    for ev in self.monitor.handle(b.wall_us, input).events {
                         if let MonitorEvent::GpsFix(fix) = ev {
-                            out.gps_fixes += 1;
+                            self.fixes += 1;
                             feed(Job::Fix(fix));
                         }
                     }
@@ -155,8 +171,36 @@ pub fn rebuild(
             }
         }
     }
-    out.damaged_bytes = records.damaged_bytes() + events.damaged_bytes();
-    out.dropped_bytes += sonar_dec.drops().total_bytes() + dvl_dec.drops().total_bytes();
-    out.dives_flown = out.saved.as_ref().map_or(0, |s| s.flown.len());
-    Ok(out)
+
+    /// A restart: the bytes after it are new streams, not the continuation of the cut-off
+    /// ones (whose unfinished tails are counted as dropped).
+    pub fn restart(&mut self, at_us: u64, feed: &mut impl FnMut(Job)) {
+        self.sonar.finish();
+        self.dvl.finish();
+        self.drain_sonar(at_us, feed);
+        self.drain_dvl(at_us, feed);
+        self.dropped_earlier = self.dropped_bytes();
+        self.sonar = self.sonar_format.decoder();
+        self.dvl = self.dvl_format.decoder();
+        self.frames = FrameDecoder::new();
+    }
+
+    /// Bytes the decoders dropped so far (all runs).
+    pub fn dropped_bytes(&self) -> u64 {
+        self.dropped_earlier + self.sonar.drops().total_bytes() + self.dvl.drops().total_bytes()
+    }
+
+    fn drain_sonar(&mut self, at_us: u64, feed: &mut impl FnMut(Job)) {
+        while let Some(p) = self.sonar.next_record() {
+            self.pings += 1;
+            feed(ping_job(p, at_us));
+        }
+    }
+
+    fn drain_dvl(&mut self, at_us: u64, feed: &mut impl FnMut(Job)) {
+        while let Some(d) = self.dvl.next_record() {
+            self.dvl_records += 1;
+            feed(dvl_job(d, at_us));
+        }
+    }
 }

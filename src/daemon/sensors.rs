@@ -234,8 +234,10 @@ mod tests {
         std::fs::remove_file(&name).unwrap();
         std::os::unix::fs::symlink(b.path(), &name).unwrap();
         // `b` stays open until the stats are read: closing it would be another loss.
+        // The receiver stays alive here: a reader whose worker is gone stops reading.
+        let jobs3 = jobs.clone();
         let (_b, ok) = tokio::task::spawn_blocking(move || {
-            let ok = until_a_ping(&mut b, &jobs, t0 + 1);
+            let ok = until_a_ping(&mut b, &jobs3, t0 + 1);
             (b, ok)
         })
         .await

@@ -131,6 +131,50 @@ pub struct WorkerSetup {
     pub seed: u64,
 }
 
+impl WorkerSetup {
+    /// The worker of a mission configured by `cfg` over `grid` in `frame`.
+    pub fn from_config(cfg: &crate::config::Config, frame: LocalFrame, grid: Grid) -> Self {
+        let m = &cfg.mission;
+        let o = frame.origin();
+        WorkerSetup {
+            frame,
+            grid,
+            map: cfg.map.clone(),
+            plan: cfg.plan.clone(),
+            recon: cfg.recon.clone(),
+            policy: cfg.policy.clone(),
+            prior: Hyper::new(
+                m.prior_signal_std,
+                m.prior_noise_std,
+                vec![m.prior_length_scale; 2],
+            ),
+            learn_min_points: m.learn_min_points,
+            learn_points: m.learn_points,
+            plan_time_limit: Duration::from_secs_f64(m.plan_time_limit_s),
+            origin: [o.lat, o.lon],
+            seed: cfg.map.seed,
+        }
+    }
+}
+
+/// A line of `decisions.jsonl`: the decision, its reason and the figures it was based on.
+pub fn decision_line(policy: &str, r: &DecisionRecord) -> serde_json::Value {
+    serde_json::json!({
+        "dive": r.dive,
+        "policy": policy,
+        "decision": r.decision,
+        "reason": r.reason,
+        "total_variance": r.figures.total_variance,
+        "kept_reduction": r.figures.kept_reduction,
+        "fresh_reduction": r.figures.fresh_reduction,
+        "hyper_change": r.figures.hyper_change,
+        "hyper": r.hyper,
+        "relearned": r.relearned,
+        "plan_id": r.plan_id,
+        "timings_ms": r.timings_ms,
+    })
+}
+
 /// Shared with the daemon: the stop flag and a progress counter (for the watchdog).
 #[derive(Debug, Default)]
 pub struct WorkerShared {

@@ -215,3 +215,112 @@ fn daemon_survives_kill_9_at_seeded_moments_and_completes_from_its_journal() {
     }
     println!("worst RMSE increase over the uninterrupted run: {worst:+.2} m");
 }
+
+/// `bathyplan replay` of a live HIL mission: the same decisions at the same surfacings with
+/// the journaled config, the same map within a stated tolerance, byte-identical output when
+/// replayed twice, and another policy's decisions with `--config`.
+#[test]
+fn replay_of_a_live_mission_decides_as_live_and_answers_for_another_config() {
+    let tmp = tempfile::tempdir().unwrap();
+    let dir = tmp.path();
+    let live = fly_in(dir, "paper-site.toml", "replan", 4, 2, &[], "");
+    assert_eq!(live.mission["status"], "completed", "{}", live.stderr);
+    let state = dir.join("state");
+    let replay = |out: &str, cfg: Option<&Path>| {
+        let mut c = bathyplan();
+        if let Some(p) = cfg {
+            c.arg("--config").arg(p);
+        }
+        let o = c
+            .args(["replay", "--state"])
+            .arg(&state)
+            .arg("--out")
+            .arg(dir.join(out))
+            .output()
+            .unwrap();
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        println!("{}", String::from_utf8_lossy(&o.stdout).trim());
+        let r: serde_json::Value = serde_json::from_str(
+            &std::fs::read_to_string(dir.join(out).join("replay.json")).unwrap(),
+        )
+        .unwrap();
+        r
+    };
+    let r1 = replay("r1", None);
+    let live_decisions = std::fs::read_to_string(state.join("decisions.jsonl"))
+        .unwrap()
+        .lines()
+        .count();
+    assert_eq!(
+        r1["decisions"].as_u64(),
+        Some(live_decisions as u64),
+        "{r1}"
+    );
+    assert_eq!(r1["same_decision"], r1["decisions"], "{r1}");
+    assert_eq!(r1["dives_flown"], 4);
+    let in_live = live.mission["stream"]["pings"].as_u64().unwrap();
+    let replayed = r1["pings"].as_u64().unwrap();
+    assert!(replayed >= in_live, "{replayed} < {in_live}");
+    // The maps: the same records, decisions taken at the journaled surfacings (live, the
+    // worker saw them a few pings earlier or later), so close, not equal.
+    let a = GridMap::read_csv(&state.join("map.csv")).unwrap();
+    let b = GridMap::read_csv(&dir.join("r1/map.csv")).unwrap();
+    let n = a.depth.len() as f64;
+    let mad = a
+        .depth
+        .iter()
+        .zip(&b.depth)
+        .map(|(x, y)| (x - y).abs())
+        .sum::<f64>()
+        / n;
+    let tv = |m: &GridMap| m.variance.iter().sum::<f64>();
+    let ratio = tv(&b) / tv(&a);
+    println!("replay vs live map: mean |Δdepth| {mad:.3} m, total variance ratio {ratio:.3}, pings {replayed} vs {in_live}");
+    assert!(mad < 0.05 && (0.95..1.05).contains(&ratio), "{mad} {ratio}");
+    // Replaying is deterministic: twice, the same files.
+    replay("r2", None);
+    for f in ["map.csv", "decisions.jsonl"] {
+        let strip = |p: &Path| {
+            std::fs::read_to_string(p)
+                .unwrap()
+                .lines()
+                .map(|l| {
+                    // Timings differ run to run; everything else must not.
+                    let mut v: serde_json::Value = match serde_json::from_str(l) {
+                        Ok(v) => v,
+                        Err(_) => return l.to_string(),
+                    };
+                    v["timings_ms"] = serde_json::Value::Null;
+                    v.to_string()
+                })
+                .collect::<Vec<_>>()
+        };
+        assert_eq!(
+            strip(&dir.join("r1").join(f)),
+            strip(&dir.join("r2").join(f)),
+            "{f}"
+        );
+    }
+    // Another policy on the same data: preplanned decides once, after the initial survey.
+    let other = dir.join("preplanned.toml");
+    std::fs::write(
+        &other,
+        std::fs::read_to_string(dir.join("bathyplan.toml"))
+            .unwrap()
+            .replace("kind = \"replan\"", "kind = \"preplanned\""),
+    )
+    .unwrap();
+    let r3 = replay("r3", Some(&other));
+    assert_eq!(r3["policy"], "preplanned");
+    assert_eq!(r3["decisions"], 1, "{r3}");
+    // A directory without a journal: one line, exit 2.
+    let o = bathyplan()
+        .args(["replay", "--state"])
+        .arg(dir.join("nothing"))
+        .arg("--out")
+        .arg(dir.join("r4"))
+        .output()
+        .unwrap();
+    assert_eq!(o.status.code(), Some(2));
+    assert_eq!(String::from_utf8_lossy(&o.stderr).trim().lines().count(), 1);
+}
