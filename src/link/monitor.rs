@@ -423,21 +423,33 @@ mod tests {
     use crate::link::mission::{build, MissionOptions, Vertical};
     use crate::plan::{Dive, PlanFile};
 
-    #[test]
-    fn state_and_events_follow_the_messages() {
-        let plan = PlanFile::new(vec![
-            Dive::new([0.0, 0.0], [50.0, 0.0]),
-            Dive::new([50.0, 10.0], [0.0, 10.0]),
-        ]);
-        let f = LocalFrame::new(LatLon::new(47.0, 8.0));
+    /// `dives` as a mission at 3 m depth, with a home item, in a frame at 47° N 8° E.
+    fn mission_of(dives: Vec<Dive>) -> Mission {
         let opts = MissionOptions {
             vertical: Vertical::Depth(3.0),
             home_item: true,
             acceptance_radius: 2.0,
             surface_depth: 0.1,
         };
+        build(
+            &PlanFile::new(dives),
+            &LocalFrame::new(LatLon::new(47.0, 8.0)),
+            &opts,
+        )
+        .unwrap()
+    }
+
+    fn two_dives() -> Mission {
+        mission_of(vec![
+            Dive::new([0.0, 0.0], [50.0, 0.0]),
+            Dive::new([50.0, 10.0], [0.0, 10.0]),
+        ])
+    }
+
+    #[test]
+    fn state_and_events_follow_the_messages() {
         let mut m = Monitor::new(1);
-        m.set_mission(build(&plan, &f, &opts).unwrap());
+        m.set_mission(two_dives());
         let hb = MavMessage::HEARTBEAT(HEARTBEAT_DATA {
             custom_mode: 3,
             mavtype: MavType::MAV_TYPE_SUBMARINE,
@@ -554,15 +566,7 @@ mod tests {
     /// does not count, a dip below restarts the hold, and the surface fix is the witness.
     #[test]
     fn surfaced_needs_the_depth_held_after_the_last_item() {
-        let plan = PlanFile::new(vec![Dive::new([0.0, 0.0], [50.0, 0.0])]);
-        let f = LocalFrame::new(LatLon::new(47.0, 8.0));
-        let opts = MissionOptions {
-            vertical: Vertical::Depth(3.0),
-            home_item: true,
-            acceptance_radius: 2.0,
-            surface_depth: 0.1,
-        };
-        let mission = build(&plan, &f, &opts).unwrap();
+        let mission = mission_of(vec![Dive::new([0.0, 0.0], [50.0, 0.0])]);
         let rule = SurfaceRule {
             depth: 0.3,
             hold_us: 2_000_000,
@@ -629,18 +633,7 @@ mod tests {
     /// and neither is taken from the mission the autopilot held before ours went active.
     #[test]
     fn a_dive_whose_reached_was_lost_is_counted_from_mission_current() {
-        let plan = PlanFile::new(vec![
-            Dive::new([0.0, 0.0], [50.0, 0.0]),
-            Dive::new([50.0, 10.0], [0.0, 10.0]),
-        ]);
-        let f = LocalFrame::new(LatLon::new(47.0, 8.0));
-        let opts = MissionOptions {
-            vertical: Vertical::Depth(3.0),
-            home_item: true,
-            acceptance_radius: 2.0,
-            surface_depth: 0.1,
-        };
-        let mission = build(&plan, &f, &opts).unwrap();
+        let mission = two_dives();
         let total = mission.items.len() as u16;
         let ends = mission.surface_seq.clone();
         let mut m = Monitor::new(1);
@@ -698,7 +691,7 @@ mod tests {
         );
         // Mission wrong size (another mission): no inference.
         let mut m2 = Monitor::new(1);
-        m2.set_mission(build(&plan, &f, &opts).unwrap());
+        m2.set_mission(two_dives());
         let other = |seq, state| {
             MavMessage::MISSION_CURRENT(MISSION_CURRENT_DATA {
                 seq,

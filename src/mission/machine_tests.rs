@@ -21,6 +21,27 @@ fn settings(kind: PolicyKind, cycles: usize, initial: usize, budget: usize) -> S
     }
 }
 
+/// The vehicle's side of the script.
+trait Script {
+    /// The autopilot accepted and started upload `upload`.
+    fn accepted(&mut self, upload: u32) -> Vec<Action>;
+    /// Dive `index` of upload `upload` ended at the surface.
+    fn dive_ended(&mut self, upload: u32, index: usize) -> Vec<Action>;
+}
+
+impl Script for Machine {
+    fn accepted(&mut self, upload: u32) -> Vec<Action> {
+        self.handle(Event::Uploaded {
+            upload,
+            result: Ok(()),
+        })
+    }
+
+    fn dive_ended(&mut self, upload: u32, index: usize) -> Vec<Action> {
+        self.handle(Event::Surfaced { upload, index })
+    }
+}
+
 fn planned(n: usize, tag: f64) -> Vec<Dive> {
     (0..n)
         .map(|i| Dive::new([tag, i as f64], [tag + 5.0, i as f64]))
@@ -42,12 +63,9 @@ fn fly(m: &mut Machine) -> (Vec<usize>, Vec<usize>, String) {
         match a {
             Action::Upload { upload, dives } => {
                 uploads.push(dives.len());
-                queue.extend(m.handle(Event::Uploaded {
-                    upload,
-                    result: Ok(()),
-                }));
+                queue.extend(m.accepted(upload));
                 for index in 0..dives.len() {
-                    queue.extend(m.handle(Event::Surfaced { upload, index }));
+                    queue.extend(m.dive_ended(upload, index));
                 }
             }
             Action::Decide(DecideRequest {
@@ -115,14 +133,8 @@ fn selective_keep_flies_the_kept_remainder() {
     let mut m = Machine::new(settings(PolicyKind::Selective, 0, 1, 4));
     let a = m.handle(Event::AutopilotFound);
     assert!(matches!(&a[..], [Action::Upload { upload: 1, dives }] if dives.len() == 1));
-    m.handle(Event::Uploaded {
-        upload: 1,
-        result: Ok(()),
-    });
-    let a = m.handle(Event::Surfaced {
-        upload: 1,
-        index: 0,
-    });
+    m.accepted(1);
+    let a = m.dive_ended(1, 0);
     let Some(Action::Decide(DecideRequest { gen, first, .. })) = a.last().cloned() else {
         panic!("{a:?}")
     };
@@ -141,14 +153,8 @@ fn selective_keep_flies_the_kept_remainder() {
             dives: vec![plan[0]]
         }]
     );
-    m.handle(Event::Uploaded {
-        upload: 2,
-        result: Ok(()),
-    });
-    let a = m.handle(Event::Surfaced {
-        upload: 2,
-        index: 0,
-    });
+    m.accepted(2);
+    let a = m.dive_ended(2, 0);
     let Some(Action::Decide(DecideRequest {
         gen, first, kept, ..
     })) = a.last().cloned()
@@ -176,17 +182,8 @@ fn selective_keep_flies_the_kept_remainder() {
 fn stale_answers_and_duplicate_surfacings_are_ignored() {
     let mut m = Machine::new(settings(PolicyKind::Replan, 0, 2, 4));
     m.handle(Event::AutopilotFound);
-    m.handle(Event::Uploaded {
-        upload: 1,
-        result: Ok(()),
-    });
-    assert_eq!(
-        m.handle(Event::Surfaced {
-            upload: 1,
-            index: 0
-        }),
-        vec![Action::Snapshot { done: 1 }]
-    );
+    m.accepted(1);
+    assert_eq!(m.dive_ended(1, 0), vec![Action::Snapshot { done: 1 }]);
     assert!(m
         .handle(Event::Surfaced {
             upload: 1,
@@ -200,10 +197,7 @@ fn stale_answers_and_duplicate_surfacings_are_ignored() {
             index: 1
         })
         .is_empty());
-    let a = m.handle(Event::Surfaced {
-        upload: 1,
-        index: 1,
-    });
+    let a = m.dive_ended(1, 1);
     let Some(Action::Decide(DecideRequest { gen, .. })) = a.last().cloned() else {
         panic!("{a:?}")
     };
@@ -222,14 +216,8 @@ fn stale_answers_and_duplicate_surfacings_are_ignored() {
 fn a_missed_surfacing_is_counted_when_the_next_one_arrives() {
     let mut m = Machine::new(settings(PolicyKind::Preplanned, 0, 3, 5));
     m.handle(Event::AutopilotFound);
-    m.handle(Event::Uploaded {
-        upload: 1,
-        result: Ok(()),
-    });
-    let a = m.handle(Event::Surfaced {
-        upload: 1,
-        index: 1,
-    });
+    m.accepted(1);
+    let a = m.dive_ended(1, 1);
     assert_eq!(
         a,
         vec![Action::Snapshot { done: 1 }, Action::Snapshot { done: 2 }]
@@ -267,14 +255,8 @@ fn failed_uploads_are_retried_then_end_the_mission_with_the_reason() {
 fn a_rebooted_autopilot_gets_the_rest_of_the_batch_again() {
     let mut m = Machine::new(settings(PolicyKind::Preplanned, 0, 3, 3));
     m.handle(Event::AutopilotFound);
-    m.handle(Event::Uploaded {
-        upload: 1,
-        result: Ok(()),
-    });
-    m.handle(Event::Surfaced {
-        upload: 1,
-        index: 0,
-    });
+    m.accepted(1);
+    m.dive_ended(1, 0);
     assert!(!m.handle(Event::AutopilotLost).is_empty());
     assert_eq!(
         m.handle(Event::AutopilotFound),
@@ -297,18 +279,9 @@ fn a_rebooted_autopilot_gets_the_rest_of_the_batch_again() {
         panic!("{a:?}")
     };
     assert_eq!(dives.len(), 2, "dives 2 and 3 again, dive 1 is flown");
-    m.handle(Event::Uploaded {
-        upload: 2,
-        result: Ok(()),
-    });
-    m.handle(Event::Surfaced {
-        upload: 2,
-        index: 0,
-    });
-    let a = m.handle(Event::Surfaced {
-        upload: 2,
-        index: 1,
-    });
+    m.accepted(2);
+    m.dive_ended(2, 0);
+    let a = m.dive_ended(2, 1);
     assert_eq!(
         a.last(),
         Some(&Action::Finish {
@@ -322,14 +295,8 @@ fn a_rebooted_autopilot_gets_the_rest_of_the_batch_again() {
 fn planning_failure_falls_back_to_the_kept_plan_or_ends() {
     let mut m = Machine::new(settings(PolicyKind::Replan, 0, 1, 3));
     m.handle(Event::AutopilotFound);
-    m.handle(Event::Uploaded {
-        upload: 1,
-        result: Ok(()),
-    });
-    let a = m.handle(Event::Surfaced {
-        upload: 1,
-        index: 0,
-    });
+    m.accepted(1);
+    let a = m.dive_ended(1, 0);
     let Some(Action::Decide(DecideRequest { gen, .. })) = a.last().cloned() else {
         panic!()
     };
@@ -365,16 +332,10 @@ fn a_surfacing_never_heard_gets_a_read_back_then_ends_the_mission() {
     // Two initial dives of 10 m, 1 m apart, flown the same way: 2 × (10 + √101 + 10) s + 600 s.
     let mut m = Machine::new(settings(PolicyKind::Preplanned, 0, 2, 4));
     m.handle(Event::AutopilotFound);
-    let a = m.handle(Event::Uploaded {
-        upload: 1,
-        result: Ok(()),
-    });
+    let a = m.accepted(1);
     assert_eq!(a, vec![Action::Wake { after_ms: 660_099 }]);
     // Dive 1 ends in time: the next deadline covers dive 2 only (transit √101 m + 10 m).
-    m.handle(Event::Surfaced {
-        upload: 1,
-        index: 0,
-    });
+    m.dive_ended(1, 0);
     assert_eq!(
         m.handle(Event::Tick),
         vec![Action::Wake { after_ms: 640_099 }]
@@ -407,14 +368,8 @@ fn a_surfacing_never_heard_gets_a_read_back_then_ends_the_mission() {
 fn a_restored_machine_follows_or_reuploads_its_batch_and_redecides() {
     let mut m = Machine::new(settings(PolicyKind::Preplanned, 0, 3, 5));
     m.handle(Event::AutopilotFound);
-    m.handle(Event::Uploaded {
-        upload: 1,
-        result: Ok(()),
-    });
-    m.handle(Event::Surfaced {
-        upload: 1,
-        index: 0,
-    });
+    m.accepted(1);
+    m.dive_ended(1, 0);
     let saved = m.saved();
     let json = serde_json::to_string(&saved).unwrap();
     let back: Saved = serde_json::from_str(&json).unwrap();
@@ -434,10 +389,7 @@ fn a_restored_machine_follows_or_reuploads_its_batch_and_redecides() {
             assert!(a.contains(&Action::Adopt { upload: 1 }), "{a:?}");
             assert_eq!(r.phase(), Phase::Diving);
             // The autopilot's own progress: dive 2 of the restored batch (index 0) ends.
-            let a = r.handle(Event::Surfaced {
-                upload: 1,
-                index: 0,
-            });
+            let a = r.dive_ended(1, 0);
             assert_eq!(a, vec![Action::Snapshot { done: 2 }]);
         } else {
             // Uploaded again as upload 2: the two dives left, nothing flown twice.
@@ -452,14 +404,8 @@ fn a_restored_machine_follows_or_reuploads_its_batch_and_redecides() {
     // Restored at a decision point: the decision is asked for again once the autopilot is found.
     let mut d = Machine::new(settings(PolicyKind::Replan, 0, 1, 3));
     d.handle(Event::AutopilotFound);
-    d.handle(Event::Uploaded {
-        upload: 1,
-        result: Ok(()),
-    });
-    d.handle(Event::Surfaced {
-        upload: 1,
-        index: 0,
-    });
+    d.accepted(1);
+    d.dive_ended(1, 0);
     assert_eq!(d.phase(), Phase::Deciding);
     let mut r = Machine::restore(settings(PolicyKind::Replan, 0, 1, 3), d.saved());
     let a = r.handle(Event::AutopilotFound);
@@ -477,14 +423,8 @@ fn a_restored_machine_follows_or_reuploads_its_batch_and_redecides() {
     // A finished mission stays finished.
     let mut f = Machine::new(settings(PolicyKind::Preplanned, 0, 1, 1));
     f.handle(Event::AutopilotFound);
-    f.handle(Event::Uploaded {
-        upload: 1,
-        result: Ok(()),
-    });
-    f.handle(Event::Surfaced {
-        upload: 1,
-        index: 0,
-    });
+    f.accepted(1);
+    f.dive_ended(1, 0);
     let r = Machine::restore(settings(PolicyKind::Preplanned, 0, 1, 1), f.saved());
     assert_eq!((r.phase(), r.status()), (Phase::Done, Some("completed")));
 }

@@ -237,6 +237,31 @@ pub(crate) fn text<DB: DrawingBackend>(
     res
 }
 
+/// The colour scale of `values` over `grid`: `range` when it is a valid one, else the values'
+/// own range; an error when the values do not fit the grid.
+pub(super) fn colour_range(
+    grid: &Grid,
+    values: &[f64],
+    palette: Palette,
+    range: Option<(f64, f64)>,
+) -> Result<(f64, f64), ReportError> {
+    if values.len() != grid.len() {
+        return Err(ReportError::Input(format!(
+            "{} values for a grid of {} cells",
+            values.len(),
+            grid.len()
+        )));
+    }
+    match range {
+        Some(r) if r.0.is_finite() && r.1.is_finite() && r.1 > r.0 => Ok(r),
+        Some(r) => Err(ReportError::Input(format!(
+            "colour range {} .. {}: need finite low < high",
+            r.0, r.1
+        ))),
+        None => Ok(value_range(values, palette).unwrap_or((0.0, 1.0))),
+    }
+}
+
 /// A heatmap of `values` over `grid` (row-major from the south-west, `grid.len()` of them)
 /// with a colour bar; `range` fixes the colour scale (default: the values' range).
 pub fn heatmap(
@@ -245,23 +270,7 @@ pub fn heatmap(
     palette: Palette,
     range: Option<(f64, f64)>,
 ) -> Result<Figure, ReportError> {
-    if values.len() != grid.len() {
-        return Err(ReportError::Input(format!(
-            "{} values for a grid of {} cells",
-            values.len(),
-            grid.len()
-        )));
-    }
-    let range = match range {
-        Some(r) if r.0.is_finite() && r.1.is_finite() && r.1 > r.0 => r,
-        Some(r) => {
-            return Err(ReportError::Input(format!(
-                "colour range {} .. {}: need finite low < high",
-                r.0, r.1
-            )))
-        }
-        None => value_range(values, palette).unwrap_or((0.0, 1.0)),
-    };
+    let range = colour_range(grid, values, palette, range)?;
     let lay = layout(grid, range)?;
     let mut buf = vec![255u8; (lay.width * lay.height * 3) as usize];
     {

@@ -4,7 +4,7 @@
 
 use plotters::prelude::*;
 
-use super::heatmap::{draw_bar, draw_cells, layout, value_range, Palette};
+use super::heatmap::{colour_range, draw_bar, draw_cells, layout, Palette};
 use super::{draw_err, encode_png, Figure, ReportError};
 use crate::grid::Grid;
 use crate::plan::Dive;
@@ -20,23 +20,7 @@ pub fn tracks(
     dives: &[Dive],
     swath: [f64; 2],
 ) -> Result<Figure, ReportError> {
-    if background.len() != grid.len() {
-        return Err(ReportError::Input(format!(
-            "{} values for a grid of {} cells",
-            background.len(),
-            grid.len()
-        )));
-    }
-    let range = match range {
-        Some(r) if r.0.is_finite() && r.1.is_finite() && r.1 > r.0 => r,
-        Some(r) => {
-            return Err(ReportError::Input(format!(
-                "colour range {} .. {}: need finite low < high",
-                r.0, r.1
-            )))
-        }
-        None => value_range(background, palette).unwrap_or((0.0, 1.0)),
-    };
+    let range = colour_range(grid, background, palette, range)?;
     let lay = layout(grid, range)?;
     let mut buf = vec![255u8; (lay.width * lay.height * 3) as usize];
     {

@@ -8,6 +8,7 @@ use base64::Engine;
 use bathyplan::grid::{AscGrid, GridMap};
 
 use crate::common::bathyplan;
+use crate::daemon::rmse_against_truth;
 
 /// Decode a PNG: (width, height, RGB8 pixels).
 fn decode_png(bytes: &[u8]) -> (u32, u32, Vec<u8>) {
@@ -53,25 +54,6 @@ fn number_after(line: &str, key: &str) -> f64 {
         .unwrap_or_else(|_| panic!("a number after `{key}` in `{line}`"))
 }
 
-/// RMSE of the map against the simulator's bed at the map's cells, and of the flat guess
-/// at the bed's mean depth there (the bed's standard deviation).
-fn against_bed(map: &GridMap, bed: &AscGrid) -> (f64, f64) {
-    let mut pairs = vec![];
-    for k in 0..map.grid.len() {
-        let (x, y) = map.grid.centre_of(k);
-        if let Some((i, j)) = bed.grid.cell_of(x, y) {
-            if let Some(z) = bed.values[bed.grid.index(i, j)] {
-                pairs.push((map.depth[k], z));
-            }
-        }
-    }
-    let n = pairs.len() as f64;
-    let mean = pairs.iter().map(|p| p.1).sum::<f64>() / n;
-    let rmse = (pairs.iter().map(|(m, z)| (m - z).powi(2)).sum::<f64>() / n).sqrt();
-    let flat = (pairs.iter().map(|(_, z)| (mean - z).powi(2)).sum::<f64>() / n).sqrt();
-    (rmse, flat)
-}
-
 #[test]
 fn demo_flies_a_short_mission_and_writes_a_report_that_agrees_with_it() {
     let tmp = tempfile::tempdir().unwrap();
@@ -112,7 +94,7 @@ fn demo_flies_a_short_mission_and_writes_a_report_that_agrees_with_it() {
     // depths reached the map. (Cells no dive saw stay near the prior mean, about that guess.)
     let map = GridMap::read_csv(&state.join("map.csv")).unwrap();
     let bed = AscGrid::read(&out.join("sim/truth/bed.asc")).unwrap();
-    let (rmse, flat) = against_bed(&map, &bed);
+    let (rmse, flat) = rmse_against_truth(&map, &bed);
     let said = number_after(lines[1], "final map RMSE:");
     let said_flat = number_after(lines[1], "mean depth:");
     assert!(said.is_finite() && said > 0.0, "{}", lines[1]);
