@@ -47,6 +47,7 @@ pub struct ReplayReport {
     /// Span of the journal's receive stamps, and the replay's wall time.
     pub mission_s: f64,
     pub wall_s: f64,
+    /// The pace asked for, × real time (0: as fast as it goes).
     pub speed_x: f64,
 }
 
