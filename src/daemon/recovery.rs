@@ -65,8 +65,7 @@ pub fn rebuild(
     let reader = journal::read(dir)?;
     // The events lane first (small): the state to carry on from, and the hyperparameters the
     // map must have before the points go in.
-    let mut events = reader.events();
-    for e in events.by_ref() {
+    for e in reader.events() {
         let e = e?;
         match e.kind.as_str() {
             MACHINE_EVENT => match serde_json::from_str::<Saved>(&e.json) {
@@ -108,7 +107,8 @@ pub fn rebuild(
     out.sonar_pings = dec.pings;
     out.dvl_records = dec.dvl_records;
     out.gps_fixes = dec.fixes;
-    out.damaged_bytes = records.damaged_bytes() + events.damaged_bytes();
+    // (The records walk covers both lanes: the events pass's damage is counted there.)
+    out.damaged_bytes = records.damaged_bytes();
     out.dropped_bytes = dec.dropped_bytes();
     out.dives_flown = out.saved.as_ref().map_or(0, |s| s.flown.len());
     Ok(out)
