@@ -20,6 +20,8 @@ use crate::mission::machine::{Action, Event, Machine, MissionDive, Phase, Settin
 use crate::plan::PlanFile;
 use crate::policy::Choice;
 
+use super::intake::{Intake, JobMark};
+use super::recovery::StreamDecoders;
 use super::sensors::{read_port, Port, PortStats};
 use super::setup::{DaemonError, Prepared};
 use super::shutdown;
@@ -184,14 +186,6 @@ pub async fn run(
         tracing::info!(records = recovered.records, "journal open");
     }
     let notify = super::notify::Notifier::from_env();
-    {
-        // The autopilot's bytes too go to the journal before they are decoded.
-        let journal = journal.clone();
-        io.set_tap(Box::new(move |b: &[u8]| {
-            journal.append_bytes(JPort::Autopilot, Stamp::now(), b)
-        }));
-    }
-
     let (trigger, shutdown) = shutdown::channel();
 
     // The worker thread.
@@ -200,6 +194,24 @@ pub async fn run(
     let setup = WorkerSetup::from_config(cfg, p.frame, p.grid);
     let worker = Worker::new(setup, state.clone(), shared.clone()).map_err(DaemonError::Config)?;
     let (jobs, jobs_rx) = crossbeam_channel::unbounded::<Job>();
+    // Everything after the recovery reaches the worker through the intake, in journal order.
+    let intake = Intake::new(
+        journal.clone(),
+        jobs.clone(),
+        StreamDecoders::new(
+            cfg.ports.sonar_format,
+            cfg.ports.dvl_format,
+            cfg.link.system_id,
+        ),
+    );
+    {
+        // The autopilot's bytes too go to the journal before they are decoded; the GPS fixes
+        // the worker needs are decoded from them there.
+        let intake = intake.clone();
+        io.set_tap(Box::new(move |b: &[u8]| {
+            let _ = intake.bytes(JPort::Autopilot, Stamp::now(), b);
+        }));
+    }
     let (reply_tx, mut replies) = mpsc::unbounded_channel::<Reply>();
     let worker_thread = std::thread::Builder::new()
         .name("bathyplan-worker".into())
@@ -236,7 +248,7 @@ pub async fn run(
             "recovered from the journal"
         );
         journal.append_event_json(super::recovery::RECOVERED_EVENT, Stamp::now(), &rec);
-        let _ = jobs.send(Job::Snapshot {
+        let _ = intake.control(JobMark::Snapshot {
             done: rec.dives_flown,
         });
     }
@@ -259,12 +271,10 @@ pub async fn run(
         Port {
             path: p.sonar.0.clone(),
             baud: p.sonar.1,
-            decoder: cfg.ports.sonar_format.decoder(),
-            journal: (journal.clone(), JPort::Sonar),
+            tag: JPort::Sonar,
         },
         sonar_fd,
-        jobs.clone(),
-        super::sensors::ping_job,
+        intake.clone(),
         sonar_st_tx,
         shutdown.clone(),
     ));
@@ -272,12 +282,10 @@ pub async fn run(
         Port {
             path: p.dvl.0.clone(),
             baud: p.dvl.1,
-            decoder: cfg.ports.dvl_format.decoder(),
-            journal: (journal.clone(), JPort::Dvl),
+            tag: JPort::Dvl,
         },
         dvl_fd,
-        jobs.clone(),
-        super::sensors::dvl_job,
+        intake.clone(),
         dvl_st_tx,
         shutdown.clone(),
     ));
@@ -342,7 +350,7 @@ pub async fn run(
     if machine.phase() == Phase::Done {
         // The mission had ended before the restart: write its report again and stop there.
         finishing = machine.status().map(str::to_string);
-        let _ = jobs.send(Job::Finish);
+        let _ = intake.control(JobMark::Finish);
     }
     let mut report: Option<MissionReport> = None;
     let mut status_tick = tokio::time::interval(Duration::from_secs(1));
@@ -391,9 +399,7 @@ pub async fn run(
                         evs.push(Event::Surfaced { upload: *upload, index: dive });
                     }
                 }
-                SessionEvent::Vehicle(MonitorEvent::GpsFix(fix)) => {
-                    let _ = jobs.send(Job::Fix(fix));
-                }
+                // (The worker's GPS fixes come through the intake, from the same bytes.)
                 SessionEvent::Vehicle(MonitorEvent::StatusText(sev, text)) => {
                     tracing::info!(?sev, %text, "autopilot says");
                 }
@@ -628,7 +634,7 @@ pub async fn run(
                         }
                     }
                     Action::Snapshot { done } => {
-                        let _ = jobs.send(Job::Snapshot { done });
+                        let _ = intake.control(JobMark::Snapshot { done });
                         // The mission state at this surfacing, made durable with all bytes before it.
                         journal.append_event_json(
                             "mission_state",
@@ -655,7 +661,7 @@ pub async fn run(
                             first = req.first,
                             "surfaced at a decision point; deciding"
                         );
-                        let _ = jobs.send(Job::Decide(req));
+                        let _ = intake.control(JobMark::Decide(req));
                     }
                     Action::CheckMission { upload } => {
                         check_inflight = true;
@@ -693,7 +699,7 @@ pub async fn run(
                                 .stop
                                 .store(true, std::sync::atomic::Ordering::Relaxed);
                         }
-                        let _ = jobs.send(Job::Finish);
+                        let _ = intake.control(JobMark::Finish);
                     }
                 }
             }
@@ -711,6 +717,7 @@ pub async fn run(
     notify.stopping();
     trigger.trigger();
     drop(jobs);
+    drop(intake);
     let sonar = sonar_task.await.ok();
     let dvl = dvl_task.await.ok();
     let link = link_task.await.ok();

@@ -3,16 +3,19 @@
 //! event loop ([`run`]) that owns the mission state machine and carries out its actions.
 //!
 //! ```text
-//!  sonar port ─► sensors::read_port ─┐                 ┌─► state dir (map, plans, decisions, status)
-//!  DVL port   ─► sensors::read_port ─┼─► worker thread ┤
-//!  GPS fixes (link) ─────────────────┘   (fusion, map, │
-//!                                         learn, plan) └─► replies ─┐
-//!  autopilot ◄─► link::session ◄─ commands ─┐                        │
-//!                   └─ events ─────────────► event loop (mission::Machine) ◄┘
+//!  sonar port ─► sensors::read_port ─┐            ┌─► state dir (map, plans, decisions, status)
+//!  DVL port   ─► sensors::read_port ─┤  intake ─► worker thread ┤
+//!  autopilot bytes (link's tap) ─────┤ (journal, │  (fusion, map, │
+//!  control jobs (event loop) ────────┘  decode)  │  learn, plan)  └─► replies ─┐
+//!                                      journal ◄─┘                           │
+//!  autopilot ◄─► link::session ◄─ commands ─┐                                 │
+//!                   └─ events ─────────────► event loop (mission::Machine) ◄──┘
 //! ```
 //! Nothing but the event loop mutates mission state; shutdown is one trigger fanned out to
-//! every task.
+//! every task. Everything the worker takes passes the [`intake`] in journal order, so
+//! [`replay`] feeds the worker exactly what it took live.
 
+pub mod intake;
 pub mod notify;
 pub mod recovery;
 pub mod replay;

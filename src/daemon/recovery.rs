@@ -10,12 +10,12 @@ use serde::Serialize;
 
 use crate::formats::{DvlFormat, SonarFormat};
 use crate::gp::Hyper;
-use crate::journal::{self, BytesRecord, JournalError, Port, Record};
+use crate::journal::{self, BytesRecord, EventRecord, JournalError, Port, Record};
 use crate::link::codec::Decoder as FrameDecoder;
 use crate::link::machine::Input;
 use crate::link::monitor::{Monitor, MonitorEvent};
 use crate::mission::Saved;
-use crate::stream::Decoder;
+use crate::stream::{Decoder, DropCounts};
 
 use super::sensors::{dvl_job, ping_job};
 use super::worker::Job;
@@ -65,45 +65,20 @@ pub fn rebuild(
     let reader = journal::read(dir)?;
     // The events lane first (small): the state to carry on from, and the hyperparameters the
     // map must have before the points go in.
+    let mut scan = EventScan::default();
     for e in reader.events() {
-        let e = e?;
-        match e.kind.as_str() {
-            MACHINE_EVENT => match serde_json::from_str::<Saved>(&e.json) {
-                Ok(s) => out.saved = Some(s),
-                Err(err) => {
-                    tracing::warn!(error = %err, "journal: unreadable mission state skipped")
-                }
-            },
-            "decision" => {
-                let v = serde_json::from_str::<serde_json::Value>(&e.json).unwrap_or_default();
-                if let Ok(h) = serde_json::from_value::<Hyper>(v["hyper"].clone()) {
-                    out.hyper = Some(h);
-                }
-                if let Some(id) = v["plan_id"].as_u64() {
-                    out.plans_made = out.plans_made.max(id as u32);
-                }
-            }
-            RECOVERED_EVENT => out.earlier_recoveries += 1,
-            _ => {}
-        }
+        scan.event(&e?);
     }
-    if out.hyper.is_some() || out.plans_made > 0 {
-        feed(Job::Restore {
-            hyper: out.hyper.clone(),
-            plans: out.plans_made,
-        });
+    if let Some(job) = scan.restore_job() {
+        feed(job);
     }
+    out.earlier_recoveries = scan.recoveries;
+    out.plans_made = scan.plans_made;
+    out.hyper = scan.hyper;
+    out.saved = scan.saved;
     let mut dec = StreamDecoders::new(sonar, dvl, autopilot_system_id);
     let mut records = reader.records();
-    for rec in records.by_ref() {
-        let rec = rec?;
-        out.records += 1;
-        match rec {
-            Record::Bytes(b) => dec.bytes(&b, &mut feed),
-            Record::Event(e) if e.kind == RECOVERED_EVENT => dec.restart(e.wall_us, &mut feed),
-            Record::Event(_) => {}
-        }
-    }
+    out.records = feed_records(records.by_ref(), &mut dec, &mut feed)?;
     out.sonar_pings = dec.pings;
     out.dvl_records = dec.dvl_records;
     out.gps_fixes = dec.fixes;
@@ -112,6 +87,68 @@ pub fn rebuild(
     out.dropped_bytes = dec.dropped_bytes();
     out.dives_flown = out.saved.as_ref().map_or(0, |s| s.flown.len());
     Ok(out)
+}
+
+/// What the journal's events say a restart must take back: the last mission state, the
+/// hyperparameters of the last decision, the plans made and the recoveries before.
+#[derive(Debug, Clone, Default)]
+pub struct EventScan {
+    pub saved: Option<Saved>,
+    pub hyper: Option<Hyper>,
+    pub plans_made: u32,
+    pub recoveries: u64,
+}
+
+impl EventScan {
+    /// Take in one journaled event (in journal order).
+    pub fn event(&mut self, e: &EventRecord) {
+        match e.kind.as_str() {
+            MACHINE_EVENT => match serde_json::from_str::<Saved>(&e.json) {
+                Ok(s) => self.saved = Some(s),
+                Err(err) => {
+                    tracing::warn!(error = %err, "journal: unreadable mission state skipped")
+                }
+            },
+            "decision" => {
+                let v = serde_json::from_str::<serde_json::Value>(&e.json).unwrap_or_default();
+                if let Ok(h) = serde_json::from_value::<Hyper>(v["hyper"].clone()) {
+                    self.hyper = Some(h);
+                }
+                if let Some(id) = v["plan_id"].as_u64() {
+                    self.plans_made = self.plans_made.max(id as u32);
+                }
+            }
+            RECOVERED_EVENT => self.recoveries += 1,
+            _ => {}
+        }
+    }
+
+    /// The job that gives a fresh worker the hyperparameters and plan count, if any.
+    pub fn restore_job(&self) -> Option<Job> {
+        (self.hyper.is_some() || self.plans_made > 0).then(|| Job::Restore {
+            hyper: self.hyper.clone(),
+            plans: self.plans_made,
+        })
+    }
+}
+
+/// Feed journaled records through `dec` as a recovery does (each run's bytes a stream of its
+/// own); the count of records read.
+pub fn feed_records(
+    records: impl Iterator<Item = Result<Record, JournalError>>,
+    dec: &mut StreamDecoders,
+    feed: &mut impl FnMut(Job),
+) -> Result<u64, JournalError> {
+    let mut n = 0;
+    for rec in records {
+        n += 1;
+        match rec? {
+            Record::Bytes(b) => dec.bytes(&b, feed),
+            Record::Event(e) if e.kind == RECOVERED_EVENT => dec.restart(e.wall_us, feed),
+            Record::Event(_) => {}
+        }
+    }
+    Ok(n)
 }
 
 /// The journal's port bytes back into records, as the live readers decode them: sonar and DVL
@@ -148,20 +185,25 @@ impl StreamDecoders {
 
     /// One journaled read.
     pub fn bytes(&mut self, b: &BytesRecord, feed: &mut impl FnMut(Job)) {
-        match b.port {
+        self.read(b.port, b.wall_us, &b.bytes, feed)
+    }
+
+    /// One read of `port`, received at `wall_us` (records without a time of their own get it).
+    pub fn read(&mut self, port: Port, wall_us: u64, bytes: &[u8], feed: &mut impl FnMut(Job)) {
+        match port {
             Port::Sonar => {
-                self.sonar.push(&b.bytes);
-                self.drain_sonar(b.wall_us, feed);
+                self.sonar.push(bytes);
+                self.drain_sonar(wall_us, feed);
             }
             Port::Dvl => {
-                self.dvl.push(&b.bytes);
-                self.drain_dvl(b.wall_us, feed);
+                self.dvl.push(bytes);
+                self.drain_dvl(wall_us, feed);
             }
             Port::Autopilot => {
-                self.frames.push(&b.bytes);
+                self.frames.push(bytes);
                 while let Some(f) = self.frames.next() {
                     let input = Input::Message(f.system_id(), f.component_id(), &f.message);
-                    for ev in self.monitor.handle(b.wall_us, input).events {
+                    for ev in self.monitor.handle(wall_us, input).events {
                         if let MonitorEvent::GpsFix(fix) = ev {
                             self.fixes += 1;
                             feed(Job::Fix(fix));
@@ -183,6 +225,16 @@ impl StreamDecoders {
         self.sonar = self.sonar_format.decoder();
         self.dvl = self.dvl_format.decoder();
         self.frames = FrameDecoder::new();
+    }
+
+    /// What the decoder of `port` dropped in this run (the autopilot's framing drops are the
+    /// link's to count).
+    pub fn drops(&self, port: Port) -> DropCounts {
+        match port {
+            Port::Sonar => self.sonar.drops().clone(),
+            Port::Dvl => self.dvl.drops().clone(),
+            Port::Autopilot => DropCounts::default(),
+        }
     }
 
     /// Bytes the decoders dropped so far (all runs).

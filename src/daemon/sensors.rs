@@ -1,16 +1,18 @@
-//! One task per sensor port: read bytes, push them through the format's sans-IO decoder and
-//! hand the records to the worker. The port is reopened with back-off when it disappears
-//! (USB adapter unplugged, pty closed); every dropped byte is counted by the decoder.
+//! One task per sensor port: read bytes and hand them to the [`Intake`], which journals them,
+//! decodes them with the format's sans-IO decoder and gives the records to the worker. The
+//! port is reopened with back-off when it disappears (USB adapter unplugged, pty closed);
+//! every dropped byte is counted by the decoder.
 
 use std::time::Duration;
 
 use serde::Serialize;
 use tokio::sync::watch;
 
-use crate::journal::{JournalHandle, Stamp};
+use crate::journal::Stamp;
 use crate::serial;
-use crate::stream::{Decoder, DropCounts};
+use crate::stream::DropCounts;
 
+use super::intake::Intake;
 use super::shutdown::Shutdown;
 use super::worker::Job;
 
@@ -29,12 +31,11 @@ pub struct PortStats {
 }
 
 /// A sensor port to read.
-pub struct Port<D> {
+pub struct Port {
     pub path: String,
     pub baud: u32,
-    pub decoder: D,
-    /// Every byte read is journaled under this tag before it is decoded.
-    pub journal: (JournalHandle, crate::journal::Port),
+    /// Every byte read goes to the intake under this tag (journaled before it is decoded).
+    pub tag: crate::journal::Port,
 }
 
 /// A sonar ping as a worker job; a bare head reply carries no time: it gets its receive time.
@@ -56,26 +57,15 @@ pub fn dvl_job(mut rec: crate::nav::DvlRecord, received_us: u64) -> Job {
 const BACKOFF_MIN: Duration = Duration::from_millis(250);
 const BACKOFF_MAX: Duration = Duration::from_secs(8);
 
-/// Read `port` until shutdown; `wrap` turns a record into a worker job (`stamp` gives records
-/// without a time of their own the receive time).
-pub async fn read_port<D, F>(
-    port: Port<D>,
+/// Read `port` until shutdown, handing every read to `intake`.
+pub async fn read_port(
+    port: Port,
     first: serial::AsyncSerial,
-    jobs: crossbeam_channel::Sender<Job>,
-    wrap: F,
+    intake: Intake,
     stats: watch::Sender<PortStats>,
     mut shutdown: Shutdown,
-) -> PortStats
-where
-    D: Decoder,
-    F: Fn(D::Record, u64) -> Job,
-{
-    let Port {
-        path,
-        baud,
-        decoder: mut dec,
-        journal: (journal, tag),
-    } = port;
+) -> PortStats {
+    let Port { path, baud, tag } = port;
     let mut st = PortStats {
         path: path.clone(),
         connected: true,
@@ -110,21 +100,14 @@ where
             r = serial::read_some(port, &mut buf) => match r {
                 Ok(n) => {
                     st.bytes += n as u64;
-                    // Nothing collected is lost: journaled before it is decoded.
-                    // One stamp for the journal and the records: recovery and replay
-                    // give them the same times.
-                    let at = Stamp::now();
-                    journal.append_bytes(tag, at, &buf[..n]);
-                    dec.push(&buf[..n]);
-                    let now = at.wall_us;
-                    while let Some(rec) = dec.next_record() {
-                        st.records += 1;
-                        if jobs.send(wrap(rec, now)).is_err() {
-                            // The worker is gone: the daemon is ending.
-                            return finish(st, dec.drops());
-                        }
+                    // One stamp for the journal and the records: recovery and replay give
+                    // them the same times.
+                    match intake.bytes(tag, Stamp::now(), &buf[..n]) {
+                        Ok(k) => st.records += k,
+                        // The worker is gone: the daemon is ending.
+                        Err(_) => break,
                     }
-                    note_drops(&mut st, dec.drops());
+                    note_drops(&mut st, &intake.drops(tag));
                     stats.send_replace(st.clone());
                 }
                 Err(e) => {
@@ -141,7 +124,8 @@ where
             _ = shutdown.wait() => break,
         }
     }
-    finish(st, dec.drops())
+    note_drops(&mut st, &intake.drops(tag));
+    st
 }
 
 fn note_drops(st: &mut PortStats, d: &DropCounts) {
@@ -149,15 +133,11 @@ fn note_drops(st: &mut PortStats, d: &DropCounts) {
     st.dropped = d.to_string();
 }
 
-fn finish(mut st: PortStats, d: &DropCounts) -> PortStats {
-    note_drops(&mut st, d);
-    st
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::formats::SonarFormat;
+    use crate::daemon::recovery::StreamDecoders;
+    use crate::formats::{DvlFormat, SonarFormat};
     use crate::sim::pty::Pty;
     use crate::sonar::{Ping, PingNav};
 
@@ -207,16 +187,19 @@ mod tests {
         let (jobs_tx, jobs) = crossbeam_channel::unbounded();
         let (st_tx, st) = watch::channel(PortStats::default());
         let (trigger, shut) = super::super::shutdown::channel();
+        let intake = Intake::new(
+            crate::journal::JournalHandle::disabled(),
+            jobs_tx,
+            StreamDecoders::new(SonarFormat::S81, DvlFormat::Pd0, 1),
+        );
         let task = tokio::spawn(read_port(
             Port {
                 path: path.clone(),
                 baud: 115_200,
-                decoder: SonarFormat::S81.decoder(),
-                journal: (JournalHandle::disabled(), crate::journal::Port::Sonar),
+                tag: crate::journal::Port::Sonar,
             },
             first,
-            jobs_tx,
-            |p, _| Job::Ping(p),
+            intake,
             st_tx,
             shut,
         ));

@@ -103,6 +103,9 @@ pub struct DecisionRecord {
     pub relearned: bool,
     #[serde(skip_serializing_if = "Option::is_none")]
     pub plan_id: Option<u32>,
+    /// The planner's stop check at which the time limit (or a shutdown) ended its
+    /// refinement; `None` when it ran to the end.
+    pub plan_stopped_at: Option<u64>,
     pub timings_ms: Timings,
 }
 
@@ -171,6 +174,7 @@ pub fn decision_line(policy: &str, r: &DecisionRecord) -> serde_json::Value {
         "hyper": r.hyper,
         "relearned": r.relearned,
         "plan_id": r.plan_id,
+        "plan_stopped_at": r.plan_stopped_at,
         "timings_ms": r.timings_ms,
     })
 }
@@ -199,6 +203,8 @@ pub struct Worker {
     buf: Vec<DepthPoint>,
     plans: u32,
     shared: Arc<WorkerShared>,
+    /// Replay: how the next decision's planning stops (see [`Worker::stop_planning_at`]).
+    plan_stop: Option<Option<u64>>,
 }
 
 impl Worker {
@@ -214,6 +220,7 @@ impl Worker {
             buf: Vec::new(),
             plans: 0,
             shared,
+            plan_stop: None,
             state,
             s,
         })
@@ -243,6 +250,12 @@ impl Worker {
                 return;
             }
         }
+    }
+
+    /// Replay: let the next decision's planning stop at its `at`-th stop check (`None`: run to
+    /// the end) instead of at the wall-clock limit, as the live decision recorded.
+    pub fn stop_planning_at(&mut self, at: Option<u64>) {
+        self.plan_stop = Some(at);
     }
 
     /// Handle one job (public for tests and replay).
@@ -424,7 +437,21 @@ impl Worker {
         req.origin = Some(crate::geo::LatLon::new(self.s.origin[0], self.s.origin[1]));
         let deadline = t + self.s.plan_time_limit;
         let shared = self.shared.clone();
-        let mut stop = || Instant::now() >= deadline || shared.stop.load(Ordering::Relaxed);
+        // The planner asks `stop` between steps; the first check that stopped it is recorded,
+        // so a replay can stop the same planning at the same step without the clock.
+        let rule = self.plan_stop.take();
+        let (mut checks, mut stopped_at) = (0u64, None);
+        let mut stop = || {
+            checks += 1;
+            let now = match rule {
+                Some(at) => at.is_some_and(|n| checks >= n),
+                None => Instant::now() >= deadline || shared.stop.load(Ordering::Relaxed),
+            };
+            if now && stopped_at.is_none() {
+                stopped_at = Some(checks);
+            }
+            now
+        };
         let fresh = crate::plan::planner::plan_with_stop(&grid_map, &cfg, &req, &mut stop);
         timings.plan = t.elapsed().as_secs_f64() * 1e3;
         if self.shared.stop.load(Ordering::Relaxed) {
@@ -491,6 +518,7 @@ impl Worker {
             hyper: self.hyper.clone(),
             relearned,
             plan_id,
+            plan_stopped_at: stopped_at,
             timings_ms: timings,
         };
         Reply::Decided {

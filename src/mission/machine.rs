@@ -114,7 +114,7 @@ pub enum Action {
 
 /// A decision to take at a surfacing: keep `kept` or plan `to_plan` dives fresh, after
 /// `done` dives (`flown`); `first` when no plan was made yet; `gen` tags the answer.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct DecideRequest {
     pub gen: u64,
     pub done: usize,

@@ -63,6 +63,77 @@ fn records_before_last_restart(dir: &Path) -> (u64, u64, usize) {
     (pings, dvl, runs)
 }
 
+/// The outputs of a run and of its replay are the same: `map.csv` and every plan byte for
+/// byte, the decisions one for one but for the timings (wall clock) and the fields only one
+/// side writes.
+fn assert_same_outputs(a: &Path, b: &Path) {
+    let read = |p: &Path| std::fs::read(p).unwrap_or_else(|e| panic!("{}: {e}", p.display()));
+    assert!(
+        read(&a.join("map.csv")) == read(&b.join("map.csv")),
+        "map.csv of {} and {}",
+        a.display(),
+        b.display()
+    );
+    let plans = |d: &Path| {
+        let mut v: Vec<_> = std::fs::read_dir(d.join("plans"))
+            .map(|r| r.map(|e| e.unwrap().file_name()).collect())
+            .unwrap_or_default();
+        v.sort();
+        v
+    };
+    assert_eq!(
+        plans(a),
+        plans(b),
+        "plans of {} and {}",
+        a.display(),
+        b.display()
+    );
+    for f in plans(a) {
+        let (x, y) = (
+            read(&a.join("plans").join(&f)),
+            read(&b.join("plans").join(&f)),
+        );
+        assert!(x == y, "plans/{f:?} of {} and {}", a.display(), b.display());
+    }
+    // A live run's decisions as its journal holds them: a decision taken within the last group
+    // commit before a kill is in `decisions.jsonl` but not in the journal (README's loss
+    // window), and is taken again after the restart.
+    let lines = |d: &Path| -> Vec<serde_json::Value> {
+        let texts: Vec<String> = if d.join("journal").exists() {
+            journal::read(&d.join("journal"))
+                .unwrap()
+                .events_of("decision")
+                .map(|e| e.unwrap().json)
+                .collect()
+        } else {
+            std::fs::read_to_string(d.join("decisions.jsonl"))
+                .unwrap_or_default()
+                .lines()
+                .map(str::to_string)
+                .collect()
+        };
+        texts
+            .iter()
+            // A replayed decision the live daemon was killed in: it has no live answer.
+            .filter(|l| !l.contains("\"interrupted\":true"))
+            .map(|l| {
+                let mut v: serde_json::Value = serde_json::from_str(l).unwrap();
+                for k in ["timings_ms", "unix_time", "live_decision"] {
+                    v.as_object_mut().unwrap().remove(k);
+                }
+                v
+            })
+            .collect()
+    };
+    assert_eq!(
+        lines(a),
+        lines(b),
+        "decisions of {} and {}",
+        a.display(),
+        b.display()
+    );
+}
+
 /// The phase of the last mission state journaled (where the kill landed).
 fn last_phase(dir: &Path) -> String {
     let j = journal::read(dir).unwrap();
@@ -204,6 +275,28 @@ fn daemon_survives_kill_9_at_seeded_moments_and_completes_from_its_journal() {
              final RMSE {rmse:.2} m (uninterrupted {:.2}, flat {flat:.2})",
             rec["dives_flown"], m["uploads"], base.rmse
         );
+        // Replay goes through the kill and the recovery as the daemon did: bit for bit.
+        let out = dir.join("replayed");
+        let o = bathyplan()
+            .args(["replay", "--state"])
+            .arg(&state)
+            .arg("--out")
+            .arg(&out)
+            .output()
+            .unwrap();
+        assert!(
+            o.status.success(),
+            "trial {trial}: {}",
+            String::from_utf8_lossy(&o.stderr)
+        );
+        assert_same_outputs(&state, &out);
+        let r: serde_json::Value =
+            serde_json::from_str(&std::fs::read_to_string(out.join("replay.json")).unwrap())
+                .unwrap();
+        println!(
+            "trial {trial}: replay through the kill identical to live ({} decisions, {} interrupted by the kill)",
+            r["decisions"], r["interrupted_decisions"]
+        );
         worst = worst.max(rmse - base.rmse);
         // The stated tolerance: within 0.5 m of the uninterrupted run's RMSE and better than
         // the flat guess (pings lost while the daemon was down and re-planned dives differ).
@@ -216,9 +309,9 @@ fn daemon_survives_kill_9_at_seeded_moments_and_completes_from_its_journal() {
     println!("worst RMSE increase over the uninterrupted run: {worst:+.2} m");
 }
 
-/// `bathyplan replay` of a live HIL mission: the same decisions at the same surfacings with
-/// the journaled config, the same map within a stated tolerance, byte-identical output when
-/// replayed twice, and another policy's decisions with `--config`.
+/// `bathyplan replay` of a live HIL mission: with the journaled config the same map, plans and
+/// decisions as live, bit for bit, in bounded memory; the same again when replayed twice; and
+/// another policy's decisions with `--config`.
 #[test]
 fn replay_of_a_live_mission_decides_as_live_and_answers_for_another_config() {
     let tmp = tempfile::tempdir().unwrap();
@@ -258,49 +351,39 @@ fn replay_of_a_live_mission_decides_as_live_and_answers_for_another_config() {
     );
     assert_eq!(r1["same_decision"], r1["decisions"], "{r1}");
     assert_eq!(r1["dives_flown"], 4);
+    assert_eq!(r1["mode"], "exact", "{r1}");
+    assert_eq!(r1["finished"], true, "{r1}");
     let in_live = live.mission["stream"]["pings"].as_u64().unwrap();
     let replayed = r1["pings"].as_u64().unwrap();
     assert!(replayed >= in_live, "{replayed} < {in_live}");
-    // The maps: the same records, decisions taken at the journaled surfacings (live, the
-    // worker saw them a few pings earlier or later), so close, not equal.
-    let a = GridMap::read_csv(&state.join("map.csv")).unwrap();
-    let b = GridMap::read_csv(&dir.join("r1/map.csv")).unwrap();
-    let n = a.depth.len() as f64;
-    let mad = a
-        .depth
-        .iter()
-        .zip(&b.depth)
-        .map(|(x, y)| (x - y).abs())
-        .sum::<f64>()
-        / n;
-    let tv = |m: &GridMap| m.variance.iter().sum::<f64>();
-    let ratio = tv(&b) / tv(&a);
-    println!("replay vs live map: mean |Δdepth| {mad:.3} m, total variance ratio {ratio:.3}, pings {replayed} vs {in_live}");
-    assert!(mad < 0.05 && (0.95..1.05).contains(&ratio), "{mad} {ratio}");
+    // Bit for bit: the final map, every plan, every decision but its timings.
+    assert_same_outputs(&state, &dir.join("r1"));
+    println!("replay vs live: map.csv, plans/ and decisions.jsonl identical ({replayed} pings)");
+    // The bounded soak: nothing dropped, resident memory bounded and flat over the second
+    // half (the 20-dive soak is scripts/bench_daemon.sh).
+    let mem = &r1["memory"];
+    let peak = mem["peak_mb"].as_f64().unwrap();
+    let (lo, hi) = (
+        mem["second_half_min_mb"].as_f64().unwrap(),
+        mem["second_half_max_mb"].as_f64().unwrap(),
+    );
+    println!(
+        "replay: {} records, {:.1} s of mission in {:.2} s, resident {lo:.0}–{hi:.0} MB over the second half (first half up to {:.0} MB), peak {peak:.0} MB ({} samples)",
+        r1["records"], r1["mission_s"].as_f64().unwrap(), r1["wall_s"].as_f64().unwrap(), mem["first_half_max_mb"].as_f64().unwrap(), mem["samples"]
+    );
+    assert_eq!(r1["dropped_bytes"], 0, "{r1}");
+    assert!(mem["samples"].as_u64().unwrap() >= 4, "{r1}");
+    assert!(peak <= 200.0, "{r1}");
+    // Flat: the second half peaks no higher than the first half did, but for a margin of
+    // 10 MB (the map's bins and the learning reservoir fill up; both are bounded).
+    let early = mem["first_half_max_mb"].as_f64().unwrap();
+    assert!(
+        hi <= early + 10.0,
+        "resident memory grew over the second half: {r1}"
+    );
     // Replaying is deterministic: twice, the same files.
     replay("r2", None);
-    for f in ["map.csv", "decisions.jsonl"] {
-        let strip = |p: &Path| {
-            std::fs::read_to_string(p)
-                .unwrap()
-                .lines()
-                .map(|l| {
-                    // Timings differ run to run; everything else must not.
-                    let mut v: serde_json::Value = match serde_json::from_str(l) {
-                        Ok(v) => v,
-                        Err(_) => return l.to_string(),
-                    };
-                    v["timings_ms"] = serde_json::Value::Null;
-                    v.to_string()
-                })
-                .collect::<Vec<_>>()
-        };
-        assert_eq!(
-            strip(&dir.join("r1").join(f)),
-            strip(&dir.join("r2").join(f)),
-            "{f}"
-        );
-    }
+    assert_same_outputs(&dir.join("r1"), &dir.join("r2"));
     // Another policy on the same data: preplanned decides once, after the initial survey.
     let other = dir.join("preplanned.toml");
     std::fs::write(
