@@ -1,5 +1,6 @@
 //! `bathyplan replay`: a `bathyplan run` journal through the same pipeline again, with its own
-//! config or another one (see [`crate::daemon::replay`]).
+//! config or another one (see [`crate::daemon::replay`]), or a `bathyplan sim --record`
+//! directory (see [`crate::daemon::replay_record`]).
 
 use std::path::PathBuf;
 
@@ -7,10 +8,14 @@ use crate::cli::Failed;
 use crate::config::Config;
 
 #[derive(Debug, clap::Args)]
+#[command(group(clap::ArgGroup::new("source").required(true).args(["state", "record"])))]
 pub struct Args {
     /// The state directory of a `bathyplan run` (its `journal/` is replayed).
     #[arg(long, value_name = "DIR")]
-    pub state: PathBuf,
+    pub state: Option<PathBuf>,
+    /// A `bathyplan sim --record` directory (its bytes, with the recorded plan's surfacings).
+    #[arg(long, value_name = "DIR")]
+    pub record: Option<PathBuf>,
     /// Pace: `max` (default) or a factor of real time (e.g. 10).
     #[arg(long, value_name = "max|X", default_value = "max", value_parser = parse_speed)]
     pub speed: Speed,
@@ -32,28 +37,52 @@ fn parse_speed(s: &str) -> Result<Speed, String> {
     }
 }
 
-/// `cfg`: the `--config` given, if one was (else the journaled config is used).
+/// `cfg`: the `--config` given, if one was (else the journaled config is used, or for a
+/// recording the defaults).
 pub fn run(args: Args, cfg: Option<Config>) -> anyhow::Result<()> {
-    let r =
-        crate::daemon::replay::replay(&args.state, cfg, &args.out, args.speed.0).map_err(|e| {
-            Failed {
-                code: e.exit_code(),
-                msg: e.to_string(),
+    let r = match (&args.state, &args.record) {
+        (Some(state), _) => crate::daemon::replay::replay(state, cfg, &args.out, args.speed.0),
+        (None, Some(rec)) => {
+            let from = if cfg.is_some() { "--config" } else { "default" };
+            let cfg = cfg.unwrap_or_default();
+            crate::daemon::replay_record::replay_record(rec, cfg, from, &args.out, args.speed.0)
+        }
+        (None, None) => unreachable!("clap requires --state or --record"),
+    }
+    .map_err(|e| Failed {
+        code: e.exit_code(),
+        msg: e.to_string(),
+    })?;
+    let decisions = match r.mode.as_str() {
+        "record" => format!("{} decision points", r.decisions),
+        _ => format!(
+            "{} decision points, {} decided as live{}",
+            r.decisions,
+            r.same_decision,
+            if r.interrupted_decisions > 0 {
+                format!(
+                    " ({} more the live daemon was killed in)",
+                    r.interrupted_decisions
+                )
+            } else {
+                String::new()
             }
-        })?;
+        ),
+    };
     println!(
-        "replayed {} records ({} pings, {} DVL records, {} GPS fixes, {} bytes dropped) with the {} config (policy {}): \
-         {} dives, {} decision points, {} decided as live; final total variance {}; {:.1} s of mission in {:.1} s ({:.0}× real time)",
+        "replayed {} records ({} pings, {} DVL records, {} GPS fixes, {} bytes dropped; {} depth points) \
+         with the {} config (policy {}, {} replay): {} dives, {decisions}; final total variance {}; \
+         {:.1} s of mission in {:.1} s ({:.0}× real time)",
         r.records,
         r.pings,
         r.dvl_records,
         r.gps_fixes,
         r.dropped_bytes,
+        r.points,
         r.config_from,
         r.policy,
+        r.mode,
         r.dives_flown,
-        r.decisions,
-        r.same_decision,
         r.final_total_variance
             .map_or("-".into(), |v| format!("{v:.1} m⁴")),
         r.mission_s,

@@ -119,6 +119,7 @@ fn record(
         DvlFormat::Wrz => "dvl.wrz",
     };
     let mut truth = TruthWriter::create(dir, bed_grid)?;
+    let (origin, dvl_format) = (s.origin, s.dvl.format);
     let rec = sim::record(s, bed, &plan, duration);
     let write = |name: &str, bytes: &[u8]| {
         let p = dir.join(name);
@@ -128,6 +129,22 @@ fn record(
     write(dvl_name, &rec.dvl)?;
     truth.append(&rec.truth)?;
     truth.flush()?;
+    // What `bathyplan replay --record` needs besides the bytes: the plan, the frame, and when
+    // each dive surfaced (the link's part in a live run).
+    let meta = crate::daemon::replay_record::RecordMeta {
+        plan: plan.clone(),
+        origin,
+        sonar: "sonar.81s".into(),
+        sonar_format: crate::formats::SonarFormat::S81,
+        dvl: dvl_name.into(),
+        dvl_format,
+        dive_ends_us: rec.dive_ends_us(),
+        completed: rec.completed,
+        duration_s: rec.duration,
+    };
+    let p = dir.join(crate::daemon::replay_record::RECORD_META);
+    let text = serde_json::to_string_pretty(&meta)?;
+    std::fs::write(&p, text).with_context(|| format!("writing {}", p.display()))?;
     println!(
         "flew {:.1} s ({}), {} mission items reached; wrote {} pings to sonar.81s, {} bytes to {dvl_name}, {} trajectory rows",
         rec.duration,

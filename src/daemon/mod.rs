@@ -19,6 +19,7 @@ pub mod intake;
 pub mod notify;
 pub mod recovery;
 pub mod replay;
+pub mod replay_record;
 pub mod sensors;
 pub mod shutdown;
 pub mod state_dir;

@@ -46,6 +46,8 @@ pub struct MemoryFigures {
     pub first_half_max_mb: Option<f64>,
     pub second_half_min_mb: Option<f64>,
     pub second_half_max_mb: Option<f64>,
+    /// Every sample, in order.
+    pub trace_mb: Vec<f64>,
 }
 
 /// What a replay did (`replay.json` in the output directory).
@@ -63,6 +65,8 @@ pub struct ReplayReport {
     pub dvl_records: u64,
     pub gps_fixes: u64,
     pub dropped_bytes: u64,
+    /// Depth points the reconstruction gave the map.
+    pub points: u64,
     /// Live decision points replayed, and how many the replayed config decided the same way.
     pub decisions: usize,
     pub same_decision: usize,
@@ -108,7 +112,11 @@ fn parse_start(e: &EventRecord, jdir: &Path) -> Result<Start, DaemonError> {
     })
 }
 
-fn new_worker(cfg: &Config, origin: LatLon, out: &StateDir) -> Result<Worker, DaemonError> {
+pub(super) fn new_worker(
+    cfg: &Config,
+    origin: LatLon,
+    out: &StateDir,
+) -> Result<Worker, DaemonError> {
     let [x0, y0, x1, y1] = cfg.mission.bounds;
     let grid = Grid::new(x0, y0, x1, y1, cfg.map.resolution)
         .map_err(|e| fail(format!("mission.bounds with map.resolution: {e}")))?;
@@ -356,7 +364,7 @@ pub fn replay(
     Ok(report)
 }
 
-fn warn(replies: Vec<Reply>) {
+pub(super) fn warn(replies: Vec<Reply>) {
     for r in replies {
         if let Reply::Warning(w) = r {
             tracing::warn!(warning = %w, "replay worker");
@@ -367,7 +375,7 @@ fn warn(replies: Vec<Reply>) {
 /// Record the worker's replies: decisions to `decisions.jsonl` beside the live one (`None`:
 /// a decision the live daemon was interrupted in), the final figures in the report. The
 /// count of fresh plans chosen.
-fn take_replies(
+pub(super) fn take_replies(
     replies: Vec<Reply>,
     policy: &str,
     live: Option<&BTreeMap<usize, String>>,
@@ -402,6 +410,7 @@ fn take_replies(
             }
             Reply::Finished(s) => {
                 report.final_total_variance = Some(s.total_variance);
+                report.points = s.points;
                 report.finished = true;
             }
             other => warn(vec![other]),
@@ -412,15 +421,15 @@ fn take_replies(
 
 /// Stream counts over the decoders of every run.
 #[derive(Default)]
-struct Tally {
-    pings: u64,
-    dvl_records: u64,
-    fixes: u64,
-    dropped_bytes: u64,
+pub(super) struct Tally {
+    pub pings: u64,
+    pub dvl_records: u64,
+    pub fixes: u64,
+    pub dropped_bytes: u64,
 }
 
 impl Tally {
-    fn add(&mut self, d: &StreamDecoders) {
+    pub(super) fn add(&mut self, d: &StreamDecoders) {
         self.pings += d.pings;
         self.dvl_records += d.dvl_records;
         self.fixes += d.fixes;
@@ -428,23 +437,23 @@ impl Tally {
     }
 }
 
-/// Resident memory through the replay (Linux `/proc/self/statm`), sampled every 1,000
+/// Resident memory through the replay (Linux `/proc/self/statm`), sampled every 250
 /// records: a soak shows whether it stays flat.
 #[derive(Default)]
-struct MemorySampler {
+pub(super) struct MemorySampler {
     samples: Vec<f64>,
 }
 
 impl MemorySampler {
-    fn sample(&mut self, records: u64) {
-        if records % 1000 == 1 {
+    pub(super) fn sample(&mut self, records: u64) {
+        if records % 250 == 1 {
             if let Some(mb) = resident_mb() {
                 self.samples.push(mb);
             }
         }
     }
 
-    fn finish(mut self, report: &mut ReplayReport) {
+    pub(super) fn finish(mut self, report: &mut ReplayReport) {
         if let Some(mb) = resident_mb() {
             self.samples.push(mb);
         }
@@ -465,6 +474,11 @@ impl MemorySampler {
             first_half_max_mb: max(early),
             second_half_min_mb: min(half),
             second_half_max_mb: max(half),
+            trace_mb: self
+                .samples
+                .iter()
+                .map(|v| (v * 10.0).round() / 10.0)
+                .collect(),
         };
     }
 }

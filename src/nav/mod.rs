@@ -35,6 +35,18 @@ pub struct DvlRecord {
     pub depth: Option<f64>,
     /// Figure of merit / velocity standard deviation reported by the instrument, m/s.
     pub velocity_std: Option<f64>,
+    /// The beams' geometry when the record states it (a PD0 fixed leader); otherwise
+    /// `[recon] dvl_beam_angle_deg` / `dvl_beam_azimuth_deg` apply.
+    pub beams: Option<BeamGeometry>,
+}
+
+/// A 4-beam Janus head's geometry.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct BeamGeometry {
+    /// Beam angle from the vertical, degrees.
+    pub angle_deg: f64,
+    /// Azimuth of beams 1–4, degrees clockwise from the bow.
+    pub azimuth_deg: [f64; 4],
 }
 
 /// A GPS fix at the surface (from the autopilot link or a sonar record).

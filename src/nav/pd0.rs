@@ -253,8 +253,9 @@ fn decode(ens: &[u8]) -> Option<Pd0Ensemble> {
         roll: Some(le::i16(vl, 22) as f64 / 100.0),
         depth: Some(le::u16(vl, 16) as f64 / 10.0),
         velocity_std: None,
+        beams: None,
     };
-    Some(Pd0Ensemble {
+    let mut e = Pd0Ensemble {
         dvl,
         frame,
         n_beams: fl[8],
@@ -274,7 +275,16 @@ fn decode(ens: &[u8]) -> Option<Pd0Ensemble> {
         temperature: le::i16(vl, 26) as f64 / 100.0,
         error_velocity,
         bottom_track: bt,
-    })
+    };
+    // The record carries the geometry its fixed leader states, so every path that fuses it
+    // (recon, the daemon, recovery, replay) uses the instrument's own, not the config's.
+    if let (Some(angle_deg), Some(azimuth_deg)) = (e.beam_angle_deg, e.beam_azimuths_deg()) {
+        e.dvl.beams = Some(crate::nav::BeamGeometry {
+            angle_deg,
+            azimuth_deg,
+        });
+    }
+    Some(e)
 }
 
 impl Format for Pd0 {

@@ -77,7 +77,7 @@ fn pd0_ensembles_decode_with_no_drops_and_true_ranges() {
         },
         ..Scenario::default()
     };
-    let rec = fly(s);
+    let rec = fly(s.clone());
     let mut d = Pd0Decoder::pd0();
     let ens = d.decode_all(&rec.dvl);
     assert!(d.drops().is_empty(), "{}", d.drops());
@@ -85,6 +85,11 @@ fn pd0_ensembles_decode_with_no_drops_and_true_ranges() {
     let mut ve_err = Vec::new();
     for e in &ens {
         let r = &e.dvl;
+        // Each record carries the head's geometry from its fixed leader, for the fusion:
+        // the scenario's beam angle, RDI's Janus layout (beam 1 starboard, 2 port, 3 forward).
+        let b = r.beams.expect("fixed leader geometry");
+        assert_eq!(b.angle_deg, s.dvl.beam_angle.round());
+        assert_eq!(b.azimuth_deg, [90.0, 270.0, 0.0, 180.0]);
         let tr = truth_at(&rec.truth, r.t_us);
         assert!((r.depth.unwrap() - tr.depth).abs() <= 0.051);
         // Mean of four beams on a rough bed: within a few decimetres of the truth below.

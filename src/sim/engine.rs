@@ -240,6 +240,9 @@ impl Sim {
 
 /// The mission a plan becomes in offline mode (and what the link uploads): per dive, its start
 /// and end at the dive depth or altitude, then a surface point at its end.
+/// Waypoints per dive in [`mission_from_plan`]: start, end, and the surface at the end.
+pub const WAYPOINTS_PER_DIVE: usize = 3;
+
 pub fn mission_from_plan(plan: &PlanFile, z: Vertical) -> Vec<Waypoint> {
     plan.dives
         .iter()
@@ -271,11 +274,25 @@ pub struct Recording {
     pub sonar: Vec<u8>,
     pub dvl: Vec<u8>,
     pub truth: Vec<TruthRow>,
-    /// Mission items reached, in order.
+    /// Mission items reached, in order, and when (simulated µs since the Unix epoch).
     pub reached: Vec<usize>,
+    pub reached_us: Vec<u64>,
     pub completed: bool,
     /// Simulated seconds flown.
     pub duration: f64,
+}
+
+impl Recording {
+    /// When each dive ended (its surface waypoint reached), in dive order; a dive cut off by
+    /// the time limit has none.
+    pub fn dive_ends_us(&self) -> Vec<u64> {
+        self.reached
+            .iter()
+            .zip(&self.reached_us)
+            .filter(|(k, _)| *k % WAYPOINTS_PER_DIVE == WAYPOINTS_PER_DIVE - 1)
+            .map(|(_, t)| *t)
+            .collect()
+    }
 }
 
 /// Fly `plan` directly (no link) until the mission ends or `max_duration` simulated seconds.
@@ -298,7 +315,10 @@ pub fn record(
         rec.truth.extend(out.truth);
         for e in out.events {
             match e {
-                VehicleEvent::Reached(k) => rec.reached.push(k),
+                VehicleEvent::Reached(k) => {
+                    rec.reached.push(k);
+                    rec.reached_us.push(sim.t_us);
+                }
                 VehicleEvent::MissionComplete => rec.completed = true,
             }
         }

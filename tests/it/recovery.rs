@@ -359,28 +359,17 @@ fn replay_of_a_live_mission_decides_as_live_and_answers_for_another_config() {
     // Bit for bit: the final map, every plan, every decision but its timings.
     assert_same_outputs(&state, &dir.join("r1"));
     println!("replay vs live: map.csv, plans/ and decisions.jsonl identical ({replayed} pings)");
-    // The bounded soak: nothing dropped, resident memory bounded and flat over the second
-    // half (the 20-dive soak is scripts/bench_daemon.sh).
-    let mem = &r1["memory"];
-    let peak = mem["peak_mb"].as_f64().unwrap();
-    let (lo, hi) = (
-        mem["second_half_min_mb"].as_f64().unwrap(),
-        mem["second_half_max_mb"].as_f64().unwrap(),
-    );
+    // Nothing dropped, and resident memory bounded (the soaks: the recording test below and
+    // scripts/bench_daemon.sh).
+    let peak = r1["memory"]["peak_mb"].as_f64().unwrap();
     println!(
-        "replay: {} records, {:.1} s of mission in {:.2} s, resident {lo:.0}–{hi:.0} MB over the second half (first half up to {:.0} MB), peak {peak:.0} MB ({} samples)",
-        r1["records"], r1["mission_s"].as_f64().unwrap(), r1["wall_s"].as_f64().unwrap(), mem["first_half_max_mb"].as_f64().unwrap(), mem["samples"]
+        "replay: {} records, {:.1} s of mission in {:.2} s, peak resident memory {peak:.0} MB",
+        r1["records"],
+        r1["mission_s"].as_f64().unwrap(),
+        r1["wall_s"].as_f64().unwrap()
     );
     assert_eq!(r1["dropped_bytes"], 0, "{r1}");
-    assert!(mem["samples"].as_u64().unwrap() >= 4, "{r1}");
     assert!(peak <= 200.0, "{r1}");
-    // Flat: the second half peaks no higher than the first half did, but for a margin of
-    // 10 MB (the map's bins and the learning reservoir fill up; both are bounded).
-    let early = mem["first_half_max_mb"].as_f64().unwrap();
-    assert!(
-        hi <= early + 10.0,
-        "resident memory grew over the second half: {r1}"
-    );
     // Replaying is deterministic: twice, the same files.
     replay("r2", None);
     assert_same_outputs(&dir.join("r1"), &dir.join("r2"));
@@ -404,6 +393,147 @@ fn replay_of_a_live_mission_decides_as_live_and_answers_for_another_config() {
         .arg(dir.join("r4"))
         .output()
         .unwrap();
+    assert_eq!(o.status.code(), Some(2));
+    assert_eq!(String::from_utf8_lossy(&o.stderr).trim().lines().count(), 1);
+}
+
+/// `bathyplan replay --record` of a `bathyplan sim --record` directory: the recorded bytes
+/// through the daemon's decoders and worker, surfacing where the recorded plan's dives did.
+/// Checked against an independent decode of the files (every ping and DVL record taken in),
+/// against `bathyplan recon` on the same files (the same fusion: as many depth points), and
+/// against the true bed; the plans the config would fly after each surfacing are written;
+/// replaying twice gives the same files. Also the soak CI runs: ten dives (11 simulated
+/// minutes) at full speed, resident memory bounded and saturating.
+#[test]
+fn replay_of_a_sim_recording_runs_the_daemon_pipeline_on_the_recorded_dives() {
+    use crate::common::run;
+    const DIVES: usize = 10;
+    let tmp = tempfile::tempdir().unwrap();
+    let dir = tmp.path();
+    let plan = dir.join("plan.json");
+    let dives: Vec<serde_json::Value> = (0..DIVES)
+        .map(|k| {
+            let y = 4.0 + 4.6 * k as f64;
+            let (a, b) = if k % 2 == 0 { (8.0, 92.0) } else { (92.0, 8.0) };
+            serde_json::json!({"start": [a, y], "end": [b, y]})
+        })
+        .collect();
+    std::fs::write(&plan, serde_json::json!({ "dives": dives }).to_string()).unwrap();
+    let cfg = dir.join("bathyplan.toml");
+    std::fs::write(&cfg, "[mission]\nbudget = 12\n").unwrap();
+    let rec = dir.join("rec");
+    let o = run(&[
+        "sim",
+        "--record",
+        rec.to_str().unwrap(),
+        "--plan",
+        plan.to_str().unwrap(),
+        "--seed",
+        "5",
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let replay = |out: &str| {
+        let o = run(&[
+            "--config",
+            cfg.to_str().unwrap(),
+            "replay",
+            "--record",
+            rec.to_str().unwrap(),
+            "--out",
+            dir.join(out).to_str().unwrap(),
+        ]);
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        println!("{}", String::from_utf8_lossy(&o.stdout).trim());
+        let r: serde_json::Value = serde_json::from_str(
+            &std::fs::read_to_string(dir.join(out).join("replay.json")).unwrap(),
+        )
+        .unwrap();
+        r
+    };
+    let r = replay("r1");
+    assert_eq!(r["mode"], "record", "{r}");
+    assert_eq!(r["dives_flown"], DIVES, "{r}");
+    assert_eq!(r["dropped_bytes"], 0, "{r}");
+    // Every ping and DVL record in the files, as an independent decode counts them.
+    let sonar = std::fs::read(rec.join("sonar.81s")).unwrap();
+    assert_eq!(
+        r["pings"].as_u64(),
+        Some((sonar.len() / bathyplan::sim::s81::RECORD_LEN) as u64),
+        "{r}"
+    );
+    let mut d = DvlFormat::Pd0.decoder();
+    d.push(&std::fs::read(rec.join("dvl.pd0")).unwrap());
+    d.finish();
+    let ensembles = std::iter::from_fn(|| d.next_record()).count() as u64;
+    assert_eq!(r["dvl_records"].as_u64(), Some(ensembles), "{r}");
+    // The same fusion as `bathyplan recon` (DVL dead reckoning from the same origin).
+    let pts = dir.join("points.csv");
+    let o = run(&[
+        "recon",
+        "--sonar",
+        rec.join("sonar.81s").to_str().unwrap(),
+        "--dvl",
+        rec.join("dvl.pd0").to_str().unwrap(),
+        "--dvl-format",
+        "pd0",
+        "--origin",
+        "45.5,-73.6",
+        "--out",
+        pts.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let rows = std::fs::read_to_string(&pts).unwrap().lines().count() as u64 - 1;
+    assert_eq!(r["points"].as_u64(), Some(rows), "{r}");
+    // `replan` decides at every surfacing from the 3 initial dives on while the budget of 12
+    // lasts (dives 3..=10), first planning the 9 left.
+    assert_eq!(r["decisions"], 8, "{r}");
+    let p: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.join("r1/plans/001.json")).unwrap())
+            .unwrap();
+    assert_eq!(p["dives"].as_array().map(Vec::len), Some(9), "{p}");
+    // Memory: bounded, and saturating rather than leaking — the map's bins fill in as new
+    // ground is covered, so the second half grows less than the first did.
+    let mem = &r["memory"];
+    let trace: Vec<f64> = mem["trace_mb"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|v| v.as_f64().unwrap())
+        .collect();
+    let (first, peak) = (trace[0], mem["peak_mb"].as_f64().unwrap());
+    let early = mem["first_half_max_mb"].as_f64().unwrap();
+    let (lo, hi) = (
+        mem["second_half_min_mb"].as_f64().unwrap(),
+        mem["second_half_max_mb"].as_f64().unwrap(),
+    );
+    println!(
+        "soak: {} records, {:.0} s of mission in {:.1} s ({:.0}× real time); resident memory {first:.0} → {early:.0} MB over the first half, {lo:.0}–{hi:.0} MB over the second, peak {peak:.0} MB ({} samples)",
+        r["records"],
+        r["mission_s"].as_f64().unwrap(),
+        r["wall_s"].as_f64().unwrap(),
+        r["mission_s"].as_f64().unwrap() / r["wall_s"].as_f64().unwrap(),
+        trace.len()
+    );
+    assert!(trace.len() >= 20, "{mem}");
+    assert!(peak <= 200.0, "{mem}");
+    assert!(hi - lo < early - first, "memory still growing: {mem}");
+    let map = GridMap::read_csv(&dir.join("r1/map.csv")).unwrap();
+    let bed = AscGrid::read(&rec.join("bed.asc")).unwrap();
+    let (rmse, flat) = rmse_against_truth(&map, &bed);
+    println!("replayed recording: map RMSE {rmse:.2} m (flat guess {flat:.2} m), {rows} points");
+    assert!(rmse < flat, "{rmse} vs {flat}");
+    replay("r2");
+    assert_same_outputs(&dir.join("r1"), &dir.join("r2"));
+    // Not a recording: one line, exit 2.
+    let o = run(&[
+        "--config",
+        cfg.to_str().unwrap(),
+        "replay",
+        "--record",
+        dir.to_str().unwrap(),
+        "--out",
+        dir.join("r3").to_str().unwrap(),
+    ]);
     assert_eq!(o.status.code(), Some(2));
     assert_eq!(String::from_utf8_lossy(&o.stderr).trim().lines().count(), 1);
 }

@@ -32,7 +32,13 @@ pub fn pose_from_ping_nav(frame: &LocalFrame, ping: &Ping, pos_std: f64) -> Opti
 /// angle corrected for roll.
 pub fn dvl_anchors(cfg: &ReconConfig, rec: &DvlRecord, pose: &Pose) -> Vec<Anchor> {
     let mut out = Vec::new();
-    for (range, az) in rec.beam_range.iter().zip(cfg.dvl_beam_azimuth_deg) {
+    // The record's own geometry (a PD0 fixed leader) before the config's.
+    let (beam_angle, azimuths) = rec
+        .beams
+        .map_or((cfg.dvl_beam_angle_deg, cfg.dvl_beam_azimuth_deg), |b| {
+            (b.angle_deg, b.azimuth_deg)
+        });
+    for (range, az) in rec.beam_range.iter().zip(azimuths) {
         let Some(range) = range.filter(|r| r.is_finite() && *r > 0.0) else {
             continue;
         };
@@ -45,7 +51,7 @@ pub fn dvl_anchors(cfg: &ReconConfig, rec: &DvlRecord, pose: &Pose) -> Vec<Ancho
         } else {
             Side::Port
         };
-        let angle = (cfg.dvl_beam_angle_deg - side.sign() * pose.roll * sa.abs()).to_radians();
+        let angle = (beam_angle - side.sign() * pose.roll * sa.abs()).to_radians();
         out.push(Anchor {
             side,
             ground_range: range * angle.tan() * sa.abs(),
