@@ -54,9 +54,11 @@
 //! - [`mission`]: `[mission]`/`[ports]`, the initial survey, and the pure mission state
 //!   machine ([`mission::machine`]).
 //! - [`daemon`]: `bathyplan run` — sensor readers, link session, worker thread, event loop,
-//!   state directory, systemd notify/watchdog; recovery from the journal on restart
-//!   ([`daemon::recovery`]) and `bathyplan replay` ([`daemon::replay`]), both through the
-//!   same decoders and worker as the live run.
+//!   state directory, systemd notify/watchdog; the intake ([`daemon::intake`]) through which
+//!   everything reaches the worker in journal order; recovery from the journal on restart
+//!   ([`daemon::recovery`]) and `bathyplan replay` of a journal ([`daemon::replay`]) or a
+//!   simulator recording ([`daemon::replay_record`]), all through the same decoders and
+//!   worker as the live run.
 //! - [`demo`]: `bathyplan demo` — a whole mission (simulator + daemon) compared with the
 //!   lawnmower and overlap patterns, its report and summary.
 //! - [`journal`]: the CRC-framed append-only journal of port bytes and daemon events.
