@@ -9,6 +9,7 @@ use anyhow::Context;
 
 use crate::config::Config;
 use crate::error::InputError;
+use crate::formats::{DvlFormat, SonarFormat};
 use crate::nav::pd0::{Pd0Decoder, Pd0Ensemble};
 use crate::nav::wrz::{WlReport, WrzDecoder};
 use crate::nav::{DvlRecord, Velocity};
@@ -17,28 +18,38 @@ use crate::sonar::xtf::XtfDecoder;
 use crate::sonar::Ping;
 use crate::stream::{iso_utc, Decoder, DropCounts, DropReason};
 
-/// Input formats `decode` (and `recon`) read.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+/// Input formats `decode` reads: the sidescan and DVL formats of [`crate::formats`], under
+/// their names there.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum StreamFormat {
-    /// XTF sidescan (sonar packets, port/starboard).
-    Xtf,
-    /// Imagenex SportScan `.81S` records or bare `IGX` head replies.
-    #[value(name = "81s")]
-    S81,
-    /// Teledyne RDI PD0 ensembles.
-    Pd0,
-    /// Water Linked DVL sentences (`wrz`, `wru`, `wrp`).
-    Wrz,
+    Sonar(SonarFormat),
+    Dvl(DvlFormat),
+}
+
+impl clap::ValueEnum for StreamFormat {
+    fn value_variants<'a>() -> &'a [Self] {
+        &[
+            StreamFormat::Sonar(SonarFormat::Xtf),
+            StreamFormat::Sonar(SonarFormat::S81),
+            StreamFormat::Dvl(DvlFormat::Pd0),
+            StreamFormat::Dvl(DvlFormat::Wrz),
+        ]
+    }
+
+    fn to_possible_value(&self) -> Option<clap::builder::PossibleValue> {
+        match self {
+            StreamFormat::Sonar(f) => f.to_possible_value(),
+            StreamFormat::Dvl(f) => f.to_possible_value(),
+        }
+    }
 }
 
 impl StreamFormat {
     /// The name used on the command line.
     pub fn name(self) -> &'static str {
         match self {
-            StreamFormat::Xtf => "xtf",
-            StreamFormat::S81 => "81s",
-            StreamFormat::Pd0 => "pd0",
-            StreamFormat::Wrz => "wrz",
+            StreamFormat::Sonar(f) => f.name(),
+            StreamFormat::Dvl(f) => f.name(),
         }
     }
 }
@@ -260,7 +271,7 @@ pub fn run(args: Args, _cfg: &Config) -> anyhow::Result<()> {
     let mut details = Vec::new();
     let path = args.input.as_path();
     let drops = match args.format {
-        StreamFormat::Xtf | StreamFormat::S81 => {
+        StreamFormat::Sonar(sonar) => {
             writeln!(w, "{PING_HEADER}")?;
             let mut with_position = 0;
             let mut sink = |p: Ping| {
@@ -269,7 +280,7 @@ pub fn run(args: Args, _cfg: &Config) -> anyhow::Result<()> {
                 with_position += usize::from(p.nav.lat.is_some());
                 writeln!(w, "{}", ping_row(&p).join(","))
             };
-            let drops = if args.format == StreamFormat::Xtf {
+            let drops = if sonar == SonarFormat::Xtf {
                 let dec = decode_file(path, XtfDecoder::xtf(), &mut sink)?;
                 if let Some(h) = dec.format().header() {
                     let chans: Vec<String> = h
@@ -296,7 +307,7 @@ pub fn run(args: Args, _cfg: &Config) -> anyhow::Result<()> {
             details.push(format!("  pings with a position: {with_position}"));
             drops
         }
-        StreamFormat::Pd0 => {
+        StreamFormat::Dvl(DvlFormat::Pd0) => {
             writeln!(w, "{DVL_HEADER}{PD0_HEADER_EXTRA}")?;
             let (mut velocity, mut four_beam) = (0, 0);
             let dec = decode_file(path, Pd0Decoder::pd0(), |e| {
@@ -311,7 +322,7 @@ pub fn run(args: Args, _cfg: &Config) -> anyhow::Result<()> {
             ));
             dec.drops().clone()
         }
-        StreamFormat::Wrz => {
+        StreamFormat::Dvl(DvlFormat::Wrz) => {
             writeln!(w, "{WL_HEADER}")?;
             let mut kinds = [0usize; 4];
             let dec = decode_file(path, WrzDecoder::wrz(), |r| {
