@@ -7,26 +7,23 @@ use std::sync::Arc;
 use std::time::{Duration, Instant};
 
 use serde::Serialize;
-use tokio::sync::{mpsc, oneshot, watch};
+use tokio::sync::{mpsc, watch};
 
-use crate::link::dialect::{BathyplanState, MavMessage, MavSeverity, STATUSTEXT_DATA};
 use crate::link::mission::{build, Mission, MissionOptions, Vertical};
-use crate::link::monitor::{MonitorEvent, VehicleState};
-use crate::link::peer::PeerEvent;
+use crate::link::monitor::VehicleState;
 use crate::link::session::{run_session, SessionCommand, SessionEvent};
 use crate::link::transport::{LinkIo, LinkOptions};
-use crate::link::upload::Outcome;
-use crate::mission::machine::{Action, Event, Machine, MissionDive, Phase, Settings};
+use crate::mission::machine::{Event, Machine, MissionDive, Phase, Settings};
 use crate::plan::PlanFile;
-use crate::policy::Choice;
 
 use super::intake::{Intake, JobMark};
+use super::mission_loop::{Answers, Daemon, Flow, Gauges};
 use super::recovery::StreamDecoders;
 use super::sensors::{read_port, Port, PortStats};
 use super::setup::{DaemonError, Prepared};
 use super::shutdown;
 use super::state_dir::StateDir;
-use super::worker::{Job, Reply, SnapshotReport, Worker, WorkerSetup, WorkerShared};
+use super::worker::{Job, Reply, Worker, WorkerSetup, WorkerShared};
 use crate::journal::{Journal, Port as JPort, Stamp};
 
 /// The journal event kind written at every start: `config` (TOML), `origin`, `initial`.
@@ -53,81 +50,11 @@ pub struct MissionReport {
     pub stream: Option<super::worker::StreamCounts>,
 }
 
-#[derive(Debug, Clone, Serialize)]
-struct Status<'a> {
-    phase: Phase,
-    dives_flown: usize,
-    budget: usize,
-    upload: u32,
-    plans: u32,
-    autopilot: &'a str,
-    vehicle: VehicleSummary,
-    total_variance: Option<f64>,
-    last_snapshot: Option<&'a SnapshotReport>,
-    sonar: PortStats,
-    dvl: PortStats,
-    worker_jobs_waiting: usize,
-    journal: crate::journal::JournalStats,
-    uptime_s: f64,
-    unix_time: f64,
-    #[serde(skip_serializing_if = "Option::is_none")]
-    ended: Option<&'a str>,
-}
-
-#[derive(Debug, Clone, Default, Serialize)]
-struct VehicleSummary {
-    depth: Option<f64>,
-    lat: Option<f64>,
-    lon: Option<f64>,
-    armed: Option<bool>,
-    mode: Option<u32>,
-    mission_current: Option<u16>,
-}
-
-impl From<&VehicleState> for VehicleSummary {
-    fn from(v: &VehicleState) -> Self {
-        VehicleSummary {
-            depth: v.depth,
-            lat: v.lat,
-            lon: v.lon,
-            armed: v.armed,
-            mode: v.custom_mode,
-            mission_current: v.mission_current,
-        }
-    }
-}
-
-fn unix_s() -> f64 {
+pub(super) fn unix_s() -> f64 {
     Stamp::now().wall_us as f64 * 1e-6
 }
 
-/// Read back what the autopilot holds; `(upload, whether it holds `expected` item for
-/// item)` comes back on `answer` when the transfer ends.
-async fn check_mission(
-    cmd: &mpsc::Sender<SessionCommand>,
-    answer: &mpsc::UnboundedSender<(u32, bool)>,
-    upload: u32,
-    expected: Option<Mission>,
-) {
-    let (tx, rx) = oneshot::channel();
-    let _ = cmd.send(SessionCommand::ReadBack { reply: tx }).await;
-    let answer = answer.clone();
-    tokio::spawn(async move {
-        let holds = match (rx.await, expected) {
-            (Ok(Ok(items)), Some(m)) => {
-                items.len() == m.items.len()
-                    && m.items
-                        .iter()
-                        .zip(&items)
-                        .all(|(a, b)| a.matches(b).is_ok())
-            }
-            _ => false,
-        };
-        let _ = answer.send((upload, holds));
-    });
-}
-
-fn cpu_s() -> f64 {
+pub(super) fn cpu_s() -> f64 {
     // SAFETY: getrusage fills the struct we pass.
     let mut ru: libc::rusage = unsafe { std::mem::zeroed() };
     if unsafe { libc::getrusage(libc::RUSAGE_SELF, &mut ru) } != 0 {
@@ -135,18 +62,6 @@ fn cpu_s() -> f64 {
     }
     let t = |v: libc::timeval| v.tv_sec as f64 + v.tv_usec as f64 * 1e-6;
     t(ru.ru_utime) + t(ru.ru_stime)
-}
-
-fn status_text(text: &str) -> MavMessage {
-    let mut t: String = text.chars().take(50).collect();
-    while t.len() > 50 {
-        t.pop();
-    }
-    MavMessage::STATUSTEXT(STATUSTEXT_DATA {
-        severity: MavSeverity::MAV_SEVERITY_INFO,
-        text: t.as_str().into(),
-        ..Default::default()
-    })
 }
 
 /// Run the mission until it ends (and, without `exit_when_done`, until `shutdown`).
@@ -312,11 +227,11 @@ pub async fn run(
         speed_mps: cfg.plan.speed,
         dive_slack_ms: (m.dive_slack_s * 1000.0) as u64,
     };
-    let mut machine = match rec.saved.clone() {
+    let machine = match rec.saved.clone() {
         Some(saved) => Machine::restore(settings, saved),
         None => Machine::new(settings),
     };
-    let mut saved_json = serde_json::to_string(&machine.saved()).unwrap_or_default();
+    let saved_json = serde_json::to_string(&machine.saved()).unwrap_or_default();
     let opts = MissionOptions::from_link(
         &cfg.link,
         if cfg.link.altitude_m > 0.0 {
@@ -329,40 +244,67 @@ pub async fn run(
     let (chk_tx, mut chk_rx) = mpsc::unbounded_channel::<(u32, bool)>();
     // Operator approval answers: (the decision waiting for it, approved?).
     let (appr_tx, mut appr_rx) = mpsc::unbounded_channel::<(Event, u32, bool)>();
-    let mut awaiting_approval = false;
-    let mut decided_at: Option<Instant> = None;
-    let mut latencies: Vec<f64> = Vec::new();
-    // A rebooted autopilot may come back faster than the link notices it was gone: once the
-    // vehicle has reported our mission's item count, a different count means it lost it.
-    let mut total_seen = false;
-    let mut check_inflight = false;
     // After a restart with a batch in flight: the mission it was uploaded as, to compare
     // with what the autopilot holds.
-    let mut mission_upload: Option<(u32, Mission)> =
-        machine.resumed_batch().and_then(|(id, dives)| {
-            let plan = PlanFile::new(dives.iter().map(MissionDive::dive).collect());
-            build(&plan, &p.frame, &opts).ok().map(|m| (id, m))
-        });
-    let mut wake: Option<tokio::time::Instant> = None;
-    let mut last_snapshot: Option<SnapshotReport> = None;
-    let mut alive = false;
-    let mut finishing: Option<String> = None;
-    if machine.phase() == Phase::Done {
+    let mission_upload: Option<(u32, Mission)> = machine.resumed_batch().and_then(|(id, dives)| {
+        let plan = PlanFile::new(dives.iter().map(MissionDive::dive).collect());
+        build(&plan, &p.frame, &opts).ok().map(|m| (id, m))
+    });
+    let done_before = machine.phase() == Phase::Done;
+    let finishing = done_before
+        .then(|| machine.status().map(str::to_string))
+        .flatten();
+    let policy = cfg.policy.kind.name().to_string();
+    let stuck_after =
+        Duration::from_secs_f64(m.worker_stuck_s.unwrap_or(30.0 + 4.0 * m.plan_time_limit_s));
+    let mut d = Daemon {
+        p: &p,
+        opts,
+        state: state.clone(),
+        journal: journal.clone(),
+        intake: intake.clone(),
+        cmd,
+        answers: Answers {
+            uploaded: up_tx,
+            checked: chk_tx,
+            approved: appr_tx,
+        },
+        gauges: Gauges {
+            notify: &notify,
+            sonar: sonar_st,
+            dvl: dvl_st,
+            jobs: jobs.clone(),
+            shared: shared.clone(),
+            stuck_after,
+        },
+        machine,
+        saved_json,
+        policy: policy.clone(),
+        t_start,
+        cpu0,
+        recoveries,
+        awaiting_approval: false,
+        decided_at: None,
+        latencies: Vec::new(),
+        total_seen: false,
+        check_inflight: false,
+        mission_upload,
+        wake: None,
+        last_snapshot: None,
+        alive: false,
+        finishing,
+        report: None,
+        signalled: false,
+    };
+    if done_before {
         // The mission had ended before the restart: write its report again and stop there.
-        finishing = machine.status().map(str::to_string);
         let _ = intake.control(JobMark::Finish);
     }
-    let mut report: Option<MissionReport> = None;
     let mut status_tick = tokio::time::interval(Duration::from_secs(1));
     status_tick.set_missed_tick_behavior(tokio::time::MissedTickBehavior::Skip);
     tokio::pin!(shutdown_signal);
-    let mut signalled = false;
-    let policy = cfg.policy.kind.name().to_string();
     notify.ready();
     notify.status("waiting for the autopilot");
-    // A worker busy with one job longer than this is stuck: no more watchdog pings.
-    let stuck_after =
-        Duration::from_secs_f64(m.worker_stuck_s.unwrap_or(30.0 + 4.0 * m.plan_time_limit_s));
     tracing::info!(
         policy = %policy,
         budget = m.budget,
@@ -372,347 +314,49 @@ pub async fn run(
     );
 
     loop {
-        let mut evs: Vec<Event> = Vec::new();
-        tokio::select! {
-            _ = &mut shutdown_signal, if !signalled => {
-                signalled = true;
+        let evs = tokio::select! {
+            _ = &mut shutdown_signal, if !d.signalled => {
+                d.signalled = true;
                 tracing::info!("stop requested");
-                if report.is_some() {
+                if d.report.is_some() {
                     break;
                 }
-                evs.push(Event::Stop);
+                vec![Event::Stop]
             }
-            Some(ev) = events.recv() => match ev {
-                SessionEvent::Peer(PeerEvent::Found { system_id, .. }) => {
-                    tracing::info!(system_id, "autopilot found");
-                    alive = true;
-                    evs.push(Event::AutopilotFound);
-                }
-                SessionEvent::Peer(PeerEvent::Lost { system_id }) => {
-                    tracing::warn!(system_id, "autopilot lost");
-                    alive = false;
-                    evs.push(Event::AutopilotLost);
-                }
-                SessionEvent::Vehicle(MonitorEvent::Surfaced { dive, .. }) => {
-                    if let Some((upload, _)) = &mission_upload {
-                        tracing::info!(upload, dive, "surfaced: dive finished");
-                        evs.push(Event::Surfaced { upload: *upload, index: dive });
-                    }
-                }
-                // (The worker's GPS fixes come through the intake, from the same bytes.)
-                SessionEvent::Vehicle(MonitorEvent::StatusText(sev, text)) => {
-                    tracing::info!(?sev, %text, "autopilot says");
-                }
-                SessionEvent::Vehicle(other) => tracing::debug!(?other, "vehicle"),
-            },
+            Some(ev) = events.recv() => d.session_event(ev),
             r = replies.recv() => match r {
                 None => {
                     tracing::error!("the worker thread ended unexpectedly");
                     break;
                 }
-                Some(Reply::Snapshot(s)) => {
-                    tracing::info!(done = s.done, total_variance = s.total_variance, refresh_ms = s.refresh_ms, points = s.points, "map snapshot written");
-                    last_snapshot = Some(s);
-                }
-                Some(Reply::Decided { gen, choice, plan_id, dives, record }) => {
-                    let mut line = super::worker::decision_line(&policy, &record);
-                    line["unix_time"] = serde_json::json!(unix_s());
-                    journal.append_event_json("decision", Stamp::now(), &line);
-                    if let Err(e) = state.append_jsonl("decisions.jsonl", &line) {
-                        tracing::error!(error = %e, "decision not recorded");
-                    }
-                    let word = if choice == Choice::Replan { "replan" } else { "keep" };
-                    tracing::info!(dive = record.dive, decision = word, reason = %record.reason, ms = record.timings_ms.total, "decision");
-                    let _ = cmd.try_send(SessionCommand::Send(status_text(&format!(
-                        "bp: dive {} {word}: {}", record.dive, record.reason
-                    ))));
-                    let ev = Event::Decided { gen, choice, plan_id, dives: dives.clone() };
-                    match plan_id.filter(|_| cfg.link.require_approval && choice == Choice::Replan) {
-                        Some(id) => {
-                            // The operator approves the new plan before it is flown.
-                            let plan = PlanFile::new(dives);
-                            let items = build(&plan, &p.frame, &opts).map_or(0, |m| m.items.len());
-                            let proposal = crate::link::approval::proposal(id, &plan, items as u16, (0, 0));
-                            let (tx, rx) = oneshot::channel();
-                            let _ = cmd.send(SessionCommand::Approve { plan_id: id, proposal, reply: tx }).await;
-                            tracing::info!(plan_id = id, "plan proposed; waiting for the operator");
-                            awaiting_approval = true;
-                            let appr_tx = appr_tx.clone();
-                            tokio::spawn(async move {
-                                let ok = matches!(rx.await, Ok(crate::link::approval::Decision::Approved));
-                                let _ = appr_tx.send((ev, id, ok));
-                            });
-                        }
-                        None => evs.push(ev),
-                    }
-                }
-                Some(Reply::PlanFailed { gen, error }) => {
-                    tracing::error!(%error, "planning failed");
-                    evs.push(Event::PlanFailed { gen, error });
-                }
-                Some(Reply::Warning(w)) => tracing::warn!(warning = %w, "worker"),
-                Some(Reply::Finished(s)) => {
-                    last_snapshot = Some(s.clone());
-                    let r = MissionReport {
-                        status: finishing.clone().unwrap_or_else(|| "completed".into()),
-                        policy: policy.clone(),
-                        budget: m.budget,
-                        dives: machine.flown().to_vec(),
-                        final_total_variance: Some(s.total_variance),
-                        plans: machine.plans(),
-                        uploads: machine.batch().0,
-                        wall_s: t_start.elapsed().as_secs_f64(),
-                        cpu_s: cpu_s() - cpu0,
-                        surfacing_to_accepted_s: latencies.clone(),
-                        recoveries,
-                        stream: Some(s.stream),
-                    };
-                    journal.append_event_json("mission", Stamp::now(), &r);
-                    if let Err(e) = state.write_json("mission.json", &r) {
-                        tracing::error!(error = %e, "mission.json not written");
-                    }
-                    tracing::info!(status = %r.status, dives = r.dives.len(), total_variance = s.total_variance, "mission over");
-                    let _ = cmd.try_send(SessionCommand::Send(status_text(&format!("bp: mission {}", r.status))));
-                    report = Some(r);
-                    if p.exit_when_done || signalled {
-                        break;
-                    }
-                }
+                Some(r) => match d.worker_reply(r).await {
+                    Flow::Go(evs) => evs,
+                    Flow::End => break,
+                },
             },
-            Some((ev, id, approved)) = appr_rx.recv() => {
-                awaiting_approval = false;
-                let Event::Decided { gen, .. } = ev else { unreachable!("only decisions wait for approval") };
-                if approved {
-                    tracing::info!(plan_id = id, "operator approved the plan");
-                    evs.push(ev);
-                } else {
-                    tracing::warn!(plan_id = id, "operator rejected the plan");
-                    let _ = cmd.try_send(SessionCommand::Send(status_text(&format!("bp: plan {id} rejected"))));
-                    evs.push(Event::PlanFailed { gen, error: format!("the operator rejected plan {id}") });
-                }
-            }
-            Some((upload, result)) = up_rx.recv() => {
-                if result.is_ok() {
-                    if let Some(t) = decided_at.take() {
-                        latencies.push(t.elapsed().as_secs_f64());
-                    }
-                }
-                match &result {
-                    Ok(()) => tracing::info!(upload, "mission accepted and started"),
-                    Err(e) => tracing::warn!(upload, error = %e, "upload failed"),
-                }
-                evs.push(Event::Uploaded { upload, result });
-            }
-            Some((upload, holds_mission)) = chk_rx.recv() => {
-                check_inflight = false;
-                if !holds_mission {
-                    total_seen = false;
-                }
-                evs.push(Event::MissionCheck { upload, holds_mission });
-            }
-            _ = async { tokio::time::sleep_until(wake.expect("guarded")).await }, if wake.is_some() => {
-                wake = None;
-                evs.push(Event::Tick);
+            Some((ev, id, approved)) = appr_rx.recv() => d.approval(ev, id, approved),
+            Some((upload, result)) = up_rx.recv() => d.uploaded(upload, result),
+            Some((upload, holds)) = chk_rx.recv() => d.checked(upload, holds),
+            _ = async { tokio::time::sleep_until(d.wake.expect("guarded")).await }, if d.wake.is_some() => {
+                d.wake = None;
+                vec![Event::Tick]
             }
             Ok(()) = vehicle.changed() => {
                 let v = vehicle.borrow_and_update().clone();
-                tracing::trace!(total = ?v.mission_total, phase = ?machine.phase(), seen = total_seen, "vehicle state");
-                if machine.phase() == Phase::Diving && !check_inflight {
-                    if let Some((upload, mission)) = &mission_upload {
-                        let expected = mission.items.len() as u16;
-                        if v.mission_total == Some(expected) {
-                            total_seen = true;
-                        } else if total_seen {
-                            tracing::warn!(reported = ?v.mission_total, expected, "the autopilot reports another mission; reading it back");
-                            check_inflight = true;
-                            check_mission(&cmd, &chk_tx, *upload, Some(mission.clone())).await;
-                        }
-                    }
-                }
+                d.vehicle_changed(&v).await;
+                vec![]
             }
             _ = status_tick.tick() => {
-                let busy = shared.busy_since_us.load(std::sync::atomic::Ordering::Relaxed);
-                if notify.watchdog().is_some() {
-                    if super::notify::worker_alive(busy, Stamp::now().wall_us, stuck_after) {
-                        notify.watchdog_ping();
-                    } else {
-                        tracing::error!("the worker thread is stuck; withholding the watchdog ping");
-                    }
-                }
-                if let Some(alert) = journal.take_alert() {
-                    tracing::error!(%alert, "journal");
-                    let _ = cmd.try_send(SessionCommand::Send(status_text(&format!("bp: journal {alert}"))));
-                }
-                notify.status(&format!(
-                    "{:?}: {} of {} dives flown",
-                    machine.phase(),
-                    machine.flown().len(),
-                    m.budget
-                ));
                 let v = vehicle.borrow().clone();
-                let st = Status {
-                    phase: machine.phase(),
-                    dives_flown: machine.flown().len(),
-                    budget: m.budget,
-                    upload: machine.batch().0,
-                    plans: machine.plans(),
-                    autopilot: if alive { "alive" } else { "lost" },
-                    vehicle: VehicleSummary::from(&v),
-                    total_variance: last_snapshot.as_ref().map(|s| s.total_variance),
-                    last_snapshot: last_snapshot.as_ref(),
-                    sonar: sonar_st.borrow().clone(),
-                    dvl: dvl_st.borrow().clone(),
-                    worker_jobs_waiting: jobs.len(),
-                    journal: journal.stats(),
-                    uptime_s: t_start.elapsed().as_secs_f64(),
-                    unix_time: unix_s(),
-                    ended: report.as_ref().map(|r| r.status.as_str()),
-                };
-                if let Err(e) = state.write_json("status.json", &st) {
-                    tracing::warn!(error = %e, "status.json not written");
-                }
-                let bstate = match machine.phase() {
-                    Phase::WaitingAutopilot => BathyplanState::BATHYPLAN_STATE_IDLE,
-                    Phase::Uploading | Phase::RetryWait => BathyplanState::BATHYPLAN_STATE_UPLOADING,
-                    Phase::Diving => BathyplanState::BATHYPLAN_STATE_DIVING,
-                    Phase::Resuming => BathyplanState::BATHYPLAN_STATE_MAPPING,
-                    Phase::Deciding if awaiting_approval => BathyplanState::BATHYPLAN_STATE_AWAITING_APPROVAL,
-                    Phase::Deciding => BathyplanState::BATHYPLAN_STATE_PLANNING,
-                    Phase::Done => BathyplanState::BATHYPLAN_STATE_DONE,
-                };
-                let _ = cmd.try_send(SessionCommand::Send(crate::link::approval::status(
-                    bstate,
-                    machine.plans(),
-                    machine.flown().len() as u16,
-                    m.budget as u16,
-                    last_snapshot.as_ref().map(|s| s.total_variance),
-                )));
+                d.status_tick(&v);
+                vec![]
             }
-        }
-        // Carry out what the machine wants, feeding back what follows at once.
-        let handled = !evs.is_empty();
-        while let Some(ev) = evs.pop() {
-            for a in machine.handle(ev) {
-                match a {
-                    Action::Upload { upload, dives } => {
-                        let plan = PlanFile::new(dives);
-                        match build(&plan, &p.frame, &opts) {
-                            Ok(mission) => {
-                                tracing::info!(
-                                    upload,
-                                    dives = plan.dives.len(),
-                                    items = mission.items.len(),
-                                    "uploading"
-                                );
-                                let _ = cmd.send(SessionCommand::SetMission(mission.clone())).await;
-                                let (tx, rx) = oneshot::channel();
-                                let _ = cmd
-                                    .send(SessionCommand::Upload {
-                                        items: mission.items.clone(),
-                                        verify: true,
-                                        start: true,
-                                        reply: tx,
-                                    })
-                                    .await;
-                                mission_upload = Some((upload, mission));
-                                total_seen = false;
-                                let up_tx = up_tx.clone();
-                                tokio::spawn(async move {
-                                    let r = match rx.await {
-                                        Ok(Outcome::Accepted { .. }) => Ok(()),
-                                        Ok(Outcome::Failed(e)) => Err(e.to_string()),
-                                        Ok(other) => Err(format!("unexpected outcome {other:?}")),
-                                        Err(_) => Err("the link task ended".into()),
-                                    };
-                                    let _ = up_tx.send((upload, r));
-                                });
-                            }
-                            Err(e) => evs.push(Event::Uploaded {
-                                upload,
-                                result: Err(format!("mission: {e}")),
-                            }),
-                        }
-                    }
-                    Action::Snapshot { done } => {
-                        let _ = intake.control(JobMark::Snapshot { done });
-                        // The mission state at this surfacing, made durable with all bytes before it.
-                        journal.append_event_json(
-                            "mission_state",
-                            Stamp::now(),
-                            &serde_json::json!({
-                                "done": done,
-                                "flown": machine.flown(),
-                                "pending": machine.pending(),
-                                "upload": machine.batch().0,
-                            }),
-                        );
-                        let sync = journal.request_sync();
-                        tokio::spawn(async move {
-                            if let Ok(Err(e)) = sync.await {
-                                tracing::error!(error = %e, "journal sync at the surfacing failed");
-                            }
-                        });
-                    }
-                    Action::Decide(req) => {
-                        decided_at = Some(Instant::now());
-                        tracing::info!(
-                            done = req.done,
-                            to_plan = req.to_plan,
-                            first = req.first,
-                            "surfaced at a decision point; deciding"
-                        );
-                        let _ = intake.control(JobMark::Decide(req));
-                    }
-                    Action::CheckMission { upload } => {
-                        check_inflight = true;
-                        let expected = mission_upload.as_ref().map(|(_, m)| m.clone());
-                        check_mission(&cmd, &chk_tx, upload, expected).await;
-                    }
-                    Action::Adopt { upload } => {
-                        if let Some((_, mission)) =
-                            mission_upload.as_ref().filter(|(u, _)| *u == upload)
-                        {
-                            tracing::info!(
-                                upload,
-                                items = mission.items.len(),
-                                "following the mission the autopilot flies"
-                            );
-                            let _ = cmd
-                                .send(SessionCommand::AdoptMission(mission.clone()))
-                                .await;
-                            total_seen = false;
-                        }
-                    }
-                    Action::Wake { after_ms } => {
-                        wake = Some(tokio::time::Instant::now() + Duration::from_millis(after_ms));
-                    }
-                    Action::Say(text) => {
-                        tracing::info!(%text, "mission");
-                        let _ =
-                            cmd.try_send(SessionCommand::Send(status_text(&format!("bp: {text}"))));
-                    }
-                    Action::Finish { status } => {
-                        tracing::info!(%status, "mission finishing");
-                        finishing = Some(status);
-                        if signalled {
-                            shared
-                                .stop
-                                .store(true, std::sync::atomic::Ordering::Relaxed);
-                        }
-                        let _ = intake.control(JobMark::Finish);
-                    }
-                }
-            }
-        }
-        if handled {
-            // The mission state after every change, for a restart to carry on from.
-            let now = serde_json::to_string(&machine.saved()).unwrap_or_default();
-            if now != saved_json {
-                journal.append_event(super::recovery::MACHINE_EVENT, Stamp::now(), &now);
-                saved_json = now;
-            }
-        }
+        };
+        d.carry_out(evs).await;
     }
+    let report = d.report.take();
+    // Its senders (jobs, intake, commands) go now: the worker ends once the channel closes.
+    drop(d);
 
     notify.stopping();
     trigger.trigger();

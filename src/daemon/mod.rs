@@ -26,6 +26,7 @@ pub mod state_dir;
 pub mod worker;
 
 mod event_loop;
+mod mission_loop;
 mod setup;
 
 pub use event_loop::{run, MissionReport};
