@@ -16,6 +16,7 @@ pub mod kernel;
 pub mod learn;
 pub mod local;
 pub mod map;
+pub mod summary;
 
 pub use config::MapConfig;
 pub use data::{Input, TrainingSet};

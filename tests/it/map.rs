@@ -209,18 +209,23 @@ fn fourier_bed(l: f64, seed: u64) -> impl Fn(f64, f64) -> f64 {
     }
 }
 
-/// Local map (default settings) against the exact GP on the raw points, fixed
-/// hyperparameters, over a grid of cases: ℓ 2–20 m, swaths sparse and dense relative to ℓ,
-/// gaps between tracks of ½ ℓ and 1½ ℓ. Prints the table; asserts the bounds README states.
-#[test]
-fn local_map_matches_the_exact_gp_over_a_grid_of_length_scales_and_surveys() {
+/// One case of the local-vs-exact grid: seeded sonar-like points over a Fourier bed.
+struct GridCase {
+    label: String,
+    points: Vec<bathyplan::points::DepthPoint>,
+    grid: bathyplan::grid::Grid,
+    hyper: Hyper,
+}
+
+/// The 16 cases: ℓ 2–20 m, swaths sparse and dense relative to ℓ, gaps between tracks of
+/// ½ ℓ and 1½ ℓ, σn 5 cm.
+fn grid_cases() -> Vec<GridCase> {
     use bathyplan::gp::example::{sonar_points, Swath};
-    use bathyplan::gp::{DepthMap, MapConfig};
     use bathyplan::grid::Grid;
     use bathyplan::lakebed::Lakebed;
 
     let sn = 0.05;
-    let mut rows = Vec::new();
+    let mut out = Vec::new();
     let mut case = 0u64;
     for l in [2.0, 5.0, 10.0, 20.0f64] {
         // (name, ping spacing, sample spacing): sparse ≈ a quarter length scale, dense ≈ a tenth
@@ -254,44 +259,62 @@ fn local_map_matches_the_exact_gp_over_a_grid_of_length_scales_and_surveys() {
                 points.iter_mut().for_each(|p| p.depth += bed(p.x, p.y));
                 let res = if l >= 10.0 { 2.0 } else { 1.0 };
                 let grid = Grid::new(0.0, 0.0, len, 2.0 * (hw + 1.0) + 2.0 * spacing, res).unwrap();
-                let hyper = Hyper::new(1.5, sn, vec![l, l]);
-                let mut local = DepthMap::new(grid, hyper.clone(), &MapConfig::default()).unwrap();
-                local.insert(&points);
-                local.refresh().unwrap();
-                let cells: Vec<[f64; 3]> = (0..grid.len())
-                    .map(|k| {
-                        let (x, y) = grid.centre_of(k);
-                        [x, y, 0.0]
-                    })
-                    .collect();
-                let exact = ExactGp::fit(&hyper, &TrainingSet::from_points(&points)).unwrap();
-                let (mean, var) = exact.predict(&cells);
-                let lv = &local.map().variance;
-                let rmse = (local
-                    .map()
-                    .depth
-                    .iter()
-                    .zip(&mean)
-                    .map(|(a, b)| (a - b).powi(2))
-                    .sum::<f64>()
-                    / grid.len() as f64)
-                    .sqrt();
-                rows.push((
-                    format!(
-                        "ℓ {l:>4} m | {name:<6} {ping:.1}×{sample:.1} m | gap {gap:>4.1} m | {:>5} pts | {:>5} bins",
-                        points.len(),
-                        local.bins().len()
+                out.push(GridCase {
+                    label: format!(
+                        "ℓ {l:>4} m | {name:<6} {ping:.1}×{sample:.1} m | gap {gap:>4.1} m | {:>5} pts",
+                        points.len()
                     ),
-                    correlation(lv, &var),
-                    top_decile_overlap(lv, &var),
-                    lv.iter().sum::<f64>() / var.iter().sum::<f64>(),
-                    rmse / sn,
-                ));
+                    points,
+                    grid,
+                    hyper: Hyper::new(1.5, sn, vec![l, l]),
+                });
             }
         }
     }
+    out
+}
+
+/// The exact GP's mean and variance at the case's cell centres.
+fn grid_exact(c: &GridCase) -> (Vec<f64>, Vec<f64>) {
+    let cells: Vec<[f64; 3]> = (0..c.grid.len())
+        .map(|k| {
+            let (x, y) = c.grid.centre_of(k);
+            [x, y, 0.0]
+        })
+        .collect();
+    let exact = ExactGp::fit(&c.hyper, &TrainingSet::from_points(&c.points)).unwrap();
+    exact.predict(&cells)
+}
+
+/// One row of the table: (label, variance r, top-10 % overlap, total variance / exact,
+/// mean RMSE / σn) of a map against the exact mean and variance.
+type GridRow = (String, f64, f64, f64, f64);
+
+fn grid_row(c: &GridCase, map: &bathyplan::grid::GridMap, exact: &(Vec<f64>, Vec<f64>)) -> GridRow {
+    let (mean, var) = exact;
+    let lv = &map.variance;
+    let rmse = (map
+        .depth
+        .iter()
+        .zip(mean)
+        .map(|(a, b)| (a - b).powi(2))
+        .sum::<f64>()
+        / c.grid.len() as f64)
+        .sqrt();
+    (
+        c.label.clone(),
+        correlation(lv, var),
+        top_decile_overlap(lv, var),
+        lv.iter().sum::<f64>() / var.iter().sum::<f64>(),
+        rmse / c.hyper.noise_std,
+    )
+}
+
+/// Prints the table and returns the worst figures: (min r, min overlap, min ratio,
+/// max ratio, max RMSE / σn).
+fn grid_table(rows: &[GridRow]) -> (f64, f64, f64, f64, f64) {
     eprintln!("case | variance r | top-10 % overlap | total variance / exact | mean RMSE / σn");
-    for (c, r, o, t, e) in &rows {
+    for (c, r, o, t, e) in rows {
         eprintln!("{c} | {r:.4} | {o:.3} | {t:.3} | {e:.3}");
     }
     let col = |k: usize| -> Vec<f64> { rows.iter().map(|x| [x.1, x.2, x.3, x.4][k]).collect() };
@@ -300,6 +323,31 @@ fn local_map_matches_the_exact_gp_over_a_grid_of_length_scales_and_surveys() {
     let (r, o) = (min(col(0)), min(col(1)));
     let (tmin, tmax, e) = (min(col(2)), max(col(2)), max(col(3)));
     eprintln!("worst: r {r:.4}, overlap {o:.3}, total variance ratio {tmin:.3}..{tmax:.3}, RMSE {e:.3} σn");
+    (r, o, tmin, tmax, e)
+}
+
+fn local_grid_map(c: &GridCase, cfg: &bathyplan::gp::MapConfig) -> bathyplan::gp::DepthMap {
+    let mut local = bathyplan::gp::DepthMap::new(c.grid, c.hyper.clone(), cfg).unwrap();
+    local.insert(&c.points);
+    local.refresh().unwrap();
+    local
+}
+
+/// Local map (default settings) against the exact GP on the raw points, fixed
+/// hyperparameters, over the grid of cases. Prints the table; asserts the bounds README states.
+#[test]
+fn local_map_matches_the_exact_gp_over_a_grid_of_length_scales_and_surveys() {
+    let cfg = bathyplan::gp::MapConfig::default();
+    let rows: Vec<GridRow> = grid_cases()
+        .iter()
+        .map(|c| {
+            let local = local_grid_map(c, &cfg);
+            let mut row = grid_row(c, local.map(), &grid_exact(c));
+            row.0 += &format!(" | {:>5} bins", local.bins().len());
+            row
+        })
+        .collect();
+    let (r, o, tmin, tmax, e) = grid_table(&rows);
     // The bounds README states (measured with margin); the targets (r ≥ 0.98,
     // overlap ≥ 0.85, ratio ≤ 1.10, RMSE ≤ 0.3 σn) are not all met yet at default settings.
     assert!(r >= 0.97, "variance correlation {r}");
@@ -310,6 +358,71 @@ fn local_map_matches_the_exact_gp_over_a_grid_of_length_scales_and_surveys() {
     );
     assert!(tmax <= 1.55, "total variance ratio {tmax}");
     assert!(e <= 0.8, "mean RMSE {e} σn");
+}
+
+/// Why neighbourhoods alone cannot meet the grid's targets, and what can: over the same 16
+/// cases, the exact GP on *all* the map's centroid bins (¼ ℓ, no neighbourhoods) already
+/// overstates variance and moves the mean in wide gaps, while bin summaries of the same size
+/// (smoothed mean + least-squares slopes, sparse bins point by point; `gp::summary`) stay
+/// within the targets everywhere.
+#[test]
+fn bin_summaries_keep_what_centroid_bins_lose_over_the_grid() {
+    use bathyplan::gp::summary::{summarise, SummaryGp};
+    let cfg = bathyplan::gp::MapConfig::default();
+    let (mut cent, mut summ) = (Vec::new(), Vec::new());
+    for c in grid_cases() {
+        let ex = grid_exact(&c);
+        let q: Vec<[f64; 2]> = (0..c.grid.len())
+            .map(|k| {
+                let (x, y) = c.grid.centre_of(k);
+                [x, y]
+            })
+            .collect();
+        // The map's own bins, every one of them in a single exact GP.
+        let bins = bathyplan::gp::DepthMap::new(c.grid, c.hyper.clone(), &cfg).map(|mut m| {
+            m.insert(&c.points);
+            m.bins().clone()
+        });
+        let bins = bins.unwrap();
+        let gp = ExactGp::fit_with_mean(&c.hyper, &bins.to_training(), bins.mean_depth()).unwrap();
+        let q3: Vec<[f64; 3]> = q.iter().map(|p| [p[0], p[1], 0.0]).collect();
+        let (depth, variance) = gp.predict(&q3);
+        let map = bathyplan::grid::GridMap {
+            grid: c.grid,
+            depth,
+            variance,
+        };
+        let mut row = grid_row(&c, &map, &ex);
+        row.0 += &format!(" | centroids of {:>5} bins", bins.len());
+        cent.push(row);
+        let s = summarise(&c.points, bins.size()).unwrap();
+        let (depth, variance) = SummaryGp::fit(&c.hyper, &s).unwrap().predict(&q);
+        let map = bathyplan::grid::GridMap {
+            grid: c.grid,
+            depth,
+            variance,
+        };
+        let mut row = grid_row(&c, &map, &ex);
+        row.0 += &format!(" | summaries, {:>5} obs", s.len());
+        summ.push(row);
+    }
+    eprintln!("exact GP on the map's centroid bins:");
+    let (_, _, _, ct, ce) = grid_table(&cent);
+    eprintln!("exact GP on bin summaries of the same size:");
+    let (r, o, tmin, tmax, e) = grid_table(&summ);
+    // Measured (seeds 1–16 of the grid): r 0.9999, overlap 0.966, ratio 1.000–1.009,
+    // RMSE 0.136 σn; centroid bins 1.198× and 0.762 σn.
+    assert!(r >= 0.999, "variance correlation {r}");
+    assert!(o >= 0.95, "top-10 % overlap {o}");
+    assert!(
+        tmin >= 0.995 && tmax <= 1.02,
+        "total variance ratio {tmin}..{tmax}"
+    );
+    assert!(e <= 0.2, "mean RMSE {e} σn");
+    assert!(
+        ct > 1.15 && ce > 0.5,
+        "centroid bins: ratio {ct}, RMSE {ce} σn"
+    );
 }
 
 /// Learned hyperparameters against scikit-learn's multi-restart exact optimiser on the same
