@@ -1,6 +1,6 @@
 //! Bin summaries that keep the local shape of dense data, and the GP conditioned on them.
 //!
-//! Why (issue 13, measured over the 16-case local-vs-exact grid; `/work/notes/gp3.md`): a bin
+//! Why (issue 13, measured over the 16-case local-vs-exact grid of `tests/it/map.rs`): a bin
 //! entered as one point at its centroid with noise `σn²/count` throws away what its points say
 //! about the slope, and treats the bin average as a point value. With σn ≪ σf that is not a
 //! small loss: the *exact* GP on bins of ¼ ℓ (all of them, no neighbourhoods) is already
@@ -16,11 +16,17 @@
 //! - a bin of fewer than [`MIN_SUMMARY`] points enters as its points (a summary would save
 //!   nothing and lose their layout).
 //!
-//! On the grid at bins of ¼ ℓ this is within 1.06× of the exact variance and 0.16 σn in mean
-//! on every dense case (centroid bins: 1.20×, 0.53 σn), at three observations per full bin.
-//! The summaries are observations of linear functionals of the same GP, so conditioning on
-//! them can only lose information against the raw points: the variance stays at or above the
-//! exact one (up to the Gaussian approximation of the bin shape).
+//! On the grid at bins of ¼ ℓ the exact GP on these summaries is within 1.000–1.009× of the
+//! exact total variance and 0.14 σn in mean in all 16 cases (centroid bins: 1.20×, 0.76 σn),
+//! at three observations per full bin. Slopes *without* the smoothing undercut the exact
+//! variance (0.965×); with it every summary is a linear functional of the same GP, so
+//! conditioning on them can only lose information against the raw points and the variance
+//! stays at or above the exact one (up to the Gaussian approximation of the bin shape).
+//! Coarser summaries do not hold up: at ½ ℓ 1.13× and 0.94 σn.
+//!
+//! Not yet used by [`super::DepthMap`]: per tile, the summaries within the 3 ℓ that the wide
+//! gaps need number about 400–1,400 on dense surveys, against the 100 observations the map's
+//! per-tile solve affords (measured; see the issue 13 notes).
 
 use std::collections::BTreeMap;
 
