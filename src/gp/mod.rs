@@ -12,6 +12,7 @@ pub mod dense;
 pub mod exact;
 pub mod example;
 pub mod hyper;
+pub mod inducing;
 pub mod kernel;
 pub mod learn;
 pub mod local;

@@ -425,6 +425,50 @@ fn bin_summaries_keep_what_centroid_bins_lose_over_the_grid() {
     );
 }
 
+/// The lead for the grid's targets: inducing values on a ½ ℓ grid extended 1 ℓ beyond the
+/// map (`gp::inducing`, on the raw points) reproduce the exact GP in every case.
+#[test]
+fn inducing_grid_at_half_a_length_scale_reproduces_the_exact_gp_over_the_grid() {
+    use bathyplan::gp::inducing::InducingGp;
+    let mut rows = Vec::new();
+    for c in grid_cases() {
+        let ex = grid_exact(&c);
+        let g = c.grid;
+        let bounds = (
+            g.xmin,
+            g.ymin,
+            g.xmin + g.nx as f64 * g.res,
+            g.ymin + g.ny as f64 * g.res,
+        );
+        let data = TrainingSet::from_points(&c.points);
+        let gp = InducingGp::fit(&c.hyper, &data, bounds, 0.5, 1.0).unwrap();
+        let q: Vec<[f64; 2]> = (0..g.len())
+            .map(|k| {
+                let (x, y) = g.centre_of(k);
+                [x, y]
+            })
+            .collect();
+        let (depth, variance) = gp.predict(&q);
+        let map = bathyplan::grid::GridMap {
+            grid: g,
+            depth,
+            variance,
+        };
+        let mut row = grid_row(&c, &map, &ex);
+        row.0 += &format!(" | {:>5} inducing", gp.inducing());
+        rows.push(row);
+    }
+    let (r, o, tmin, tmax, e) = grid_table(&rows);
+    // Measured (cases 1–16): r 1.0000, overlap 1.000, ratio 1.000–1.002, RMSE 0.001 σn.
+    assert!(r >= 0.9999, "variance correlation {r}");
+    assert!(o >= 0.98, "top-10 % overlap {o}");
+    assert!(
+        tmin >= 0.998 && tmax <= 1.005,
+        "total variance ratio {tmin}..{tmax}"
+    );
+    assert!(e <= 0.01, "mean RMSE {e} σn");
+}
+
 /// Learned hyperparameters against scikit-learn's multi-restart exact optimiser on the same
 /// points (n ≤ `map.learn_points`): the recorded `log_marginal_likelihood` is the true LML
 /// at the result, and that LML is within 1 nat of scikit-learn's optimum.
