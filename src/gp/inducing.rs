@@ -13,29 +13,45 @@
 //!
 //! With `w ~ N(0, Kuu⁻¹)` and `f(x) = k(x, u)·w`, the posterior precision of `w` is
 //! `A = Kuu + Kuf Λ⁻¹ Kfu`; then `mean = μ + k*ᵀ A⁻¹ Kuf Λ⁻¹ (y − μ)` and
-//! `var = k** − k*ᵀ Kuu⁻¹ k* + k*ᵀ A⁻¹ k*`. This module is dense (`O(M³)`, `O(M n)` memory):
+//! `var = k** − k*ᵀ Kuu⁻¹ k* + k*ᵀ A⁻¹ k*`. `A` mixes σn⁻²-sized and jitter-sized directions,
+//! so it is factorised whitened, `A = Luu (I + Luu⁻¹ C Luu⁻ᵀ) Luuᵀ`. The data term
+//! `C = Kuf Λ⁻¹ Kfu` is accumulated exactly through the half-spacing grid of midpoints (see
+//! `fit`), `O(n · M)` rather than `O(n · M²)`. Dense otherwise (`O(M³)` time, `O(M²)` memory):
 //! a reference and a building block. `A` is effectively sparse (each point touches the
 //! inducing values within a few ℓ), which is what a map-scale solver would exploit.
 
-use nalgebra::{Cholesky, DMatrix, DVector, Dyn};
-
 use super::data::TrainingSet;
+use super::dense;
 use super::hyper::Hyper;
 use super::GpError;
 
 /// Refuse inducing grids larger than this (dense `M × M` factorisations).
-pub const MAX_INDUCING: usize = 12_000;
+pub const MAX_INDUCING: usize = 6_000;
 
 /// The inducing-point GP over a rectangle, plain (two length-scale) kernel.
 pub struct InducingGp {
     signal_var: f64,
     inv_ls: [f64; 2],
-    u: Vec<[f64; 2]>,
+    ax: Vec<f64>,
+    ay: Vec<f64>,
     prior_mean: f64,
-    luu: Cholesky<f64, Dyn>,
-    la: Cholesky<f64, Dyn>,
-    /// `A⁻¹ Kuf Λ⁻¹ (y − μ)`.
-    weights: DVector<f64>,
+    /// Column-major lower Cholesky factors of `Kuu` and of the whitened
+    /// `B = I + Luu⁻¹ Kuf Λ⁻¹ Kfu Luu⁻ᵀ` (`M × M`, index `j·nx + i` for inducing value
+    /// `(ax[i], ay[j])`).
+    luu: Vec<f64>,
+    lb: Vec<f64>,
+    /// `B⁻¹ Luu⁻¹ Kuf Λ⁻¹ (y − μ)`.
+    weights: Vec<f64>,
+    threads: usize,
+}
+
+/// `exp(-½ ((v − g_s)/ℓ)² · scale)` for every node `g_s` of `grid`.
+fn gauss_row(grid: &[f64], v: f64, inv_l: f64, scale: f64, out: &mut Vec<f64>) {
+    out.clear();
+    out.extend(grid.iter().map(|&g| {
+        let d = (v - g) * inv_l;
+        (-0.5 * scale * d * d).exp()
+    }));
 }
 
 impl InducingGp {
@@ -73,92 +89,208 @@ impl InducingGp {
         let ls = [hyper.length_scales[0], hyper.length_scales[1]];
         let axis = |lo: f64, hi: f64, l: f64| -> Vec<f64> {
             let (lo, hi, h) = (lo - margin * l, hi + margin * l, spacing * l);
-            let n = ((hi - lo) / h).ceil().max(1.0) as usize;
+            let n = ((hi - lo) / h).ceil().clamp(1.0, 1e9) as usize;
             // Centred on the range, so the grid is symmetric about it.
             let start = 0.5 * (lo + hi) - 0.5 * (n - 1) as f64 * h;
             (0..n).map(|i| start + i as f64 * h).collect()
         };
         let (ax, ay) = (axis(x0, x1, ls[0]), axis(y0, y1, ls[1]));
-        if ax.len().saturating_mul(ay.len()) > MAX_INDUCING {
+        let (nx, ny) = (ax.len(), ay.len());
+        if nx.saturating_mul(ny) > MAX_INDUCING {
             return Err(GpError::Invalid(format!(
-                "{} × {} inducing values: more than {MAX_INDUCING}",
-                ax.len(),
-                ay.len()
+                "{nx} × {ny} inducing values: more than {MAX_INDUCING}"
             )));
         }
-        let u: Vec<[f64; 2]> = ay
-            .iter()
-            .flat_map(|&y| ax.iter().map(move |&x| [x, y]))
-            .collect();
-        let signal_var = hyper.signal_std.powi(2);
+        let m = nx * ny;
+        let sf2 = hyper.signal_std.powi(2);
         let inv_ls = [1.0 / ls[0], 1.0 / ls[1]];
-        let k = |a: [f64; 2], b: &[f64; 3]| {
-            let dx = (a[0] - b[0]) * inv_ls[0];
-            let dy = (a[1] - b[1]) * inv_ls[1];
-            signal_var * (-0.5 * (dx * dx + dy * dy)).exp()
-        };
-        let (m, n) = (u.len(), data.len());
-        // Kuu on a grid finer than ℓ is numerically singular: a jitter far below σn² keeps it
-        // factorisable without showing in the result.
-        let jitter = 1e-8 * signal_var;
-        let kuu = DMatrix::from_fn(m, m, |i, j| {
-            k(u[i], &[u[j][0], u[j][1], 0.0]) + if i == j { jitter } else { 0.0 }
-        });
         let prior_mean = data.mean_depth();
-        // W = Kuf Λ^{-1/2}, so that Kuf Λ⁻¹ Kfu = W Wᵀ.
-        let mut w = DMatrix::<f64>::zeros(m, n);
-        let mut r = DVector::<f64>::zeros(n);
-        for j in 0..n {
-            let s = 1.0 / data.noise_var(j, hyper.noise_std).sqrt();
-            if !s.is_finite() {
+        // The data enter only through Kuf Λ⁻¹ Kfu and Kuf Λ⁻¹ (y − μ). For one point x,
+        // k(u_a, x)·k(u_b, x) = σf⁴ · exp(-|u_a − u_b|²/4ℓ²) · exp(-|x − (u_a + u_b)/2|²/ℓ²):
+        // the midpoints lie on the half-spacing grid, so both sums are separable sums over
+        // the points, `O(n · (nx + ny) + n · nx · ny)`, exact (no truncation).
+        let half = |a: &[f64]| -> Vec<f64> {
+            (0..2 * a.len() - 1)
+                .map(|s| 0.5 * (a[s / 2] + a[s.div_ceil(2)]))
+                .collect()
+        };
+        let (hx, hy) = (half(&ax), half(&ay));
+        let (mut dens, mut rhs) = (vec![0.0; hx.len() * hy.len()], vec![0.0; m]);
+        let (mut ex, mut ey, mut fx, mut fy) = (Vec::new(), Vec::new(), Vec::new(), Vec::new());
+        for j in 0..data.len() {
+            let w = 1.0 / data.noise_var(j, hyper.noise_std);
+            if !w.is_finite() {
                 return Err(GpError::Invalid(format!("observation {j}: zero noise")));
             }
-            for (i, ui) in u.iter().enumerate() {
-                w[(i, j)] = k(*ui, &data.inputs[j]) * s;
+            let p = &data.inputs[j];
+            gauss_row(&hx, p[0], inv_ls[0], 2.0, &mut ex);
+            gauss_row(&hy, p[1], inv_ls[1], 2.0, &mut ey);
+            for (row, &e) in dens.chunks_exact_mut(hx.len()).zip(&ey) {
+                let c = w * e;
+                row.iter_mut().zip(&ex).for_each(|(d, &v)| *d += c * v);
             }
-            r[j] = (data.depths[j] - prior_mean) * s;
+            gauss_row(&ax, p[0], inv_ls[0], 1.0, &mut fx);
+            gauss_row(&ay, p[1], inv_ls[1], 1.0, &mut fy);
+            let r = w * (data.depths[j] - prior_mean) * sf2;
+            for (row, &e) in rhs.chunks_exact_mut(nx).zip(&fy) {
+                let c = r * e;
+                row.iter_mut().zip(&fx).for_each(|(d, &v)| *d += c * v);
+            }
         }
-        let a = &kuu + &w * w.transpose();
-        let luu = Cholesky::new(kuu).ok_or(GpError::NotPositiveDefinite(jitter))?;
-        let la = Cholesky::new(a).ok_or(GpError::NotPositiveDefinite(jitter))?;
-        let weights = la.solve(&(&w * r));
-        tracing::debug!(inducing = m, points = n, "inducing GP fitted");
+        // The data term C = Kuf Λ⁻¹ Kfu, full storage (symmetric).
+        let mut c = vec![0.0; m * m];
+        for bb in 0..m {
+            let (ib, jb) = (bb % nx, bb / nx);
+            for a in 0..m {
+                let (ia, ja) = (a % nx, a / nx);
+                let dx = (ax[ia] - ax[ib]) * inv_ls[0];
+                let dy = (ay[ja] - ay[jb]) * inv_ls[1];
+                let d = dens[(ja + jb) * hx.len() + ia + ib];
+                c[bb * m + a] = sf2 * sf2 * (-0.25 * (dx * dx + dy * dy)).exp() * d;
+            }
+        }
+        let threads = if m < 256 { 1 } else { dense::default_threads() };
+        // Kuu on a grid finer than ℓ is numerically singular: a jitter far below σn² keeps it
+        // factorisable without showing in the result. Whitened, B = I + Luu⁻¹ C Luu⁻ᵀ has
+        // eigenvalues ≥ 1 in exact arithmetic, but Luu⁻¹ amplifies the rounding of C by about
+        // 1/jitter: the jitter is raised tenfold until both factorise.
+        let mut jitter = 1e-8 * sf2;
+        let (luu, lb) = loop {
+            if let Some(f) = whitened(&ax, &ay, inv_ls, sf2, jitter, &c, threads) {
+                break f;
+            }
+            if jitter > 1e-4 * sf2 {
+                return Err(GpError::NotPositiveDefinite(jitter));
+            }
+            jitter *= 10.0;
+        };
+        // weights = B⁻¹ Luu⁻¹ b, so mean = μ + (Luu⁻¹ k*)ᵀ weights.
+        dense::solve_lower(&luu, m, &mut rhs, 1);
+        dense::solve_lower(&lb, m, &mut rhs, 1);
+        solve_upper_transposed(&lb, m, &mut rhs);
+        tracing::debug!(
+            inducing = m,
+            points = data.len(),
+            jitter,
+            "inducing GP fitted"
+        );
         Ok(InducingGp {
-            signal_var,
+            signal_var: sf2,
             inv_ls,
-            u,
+            ax,
+            ay,
             prior_mean,
             luu,
-            la,
-            weights,
+            lb,
+            weights: rhs,
+            threads,
         })
     }
 
     /// Number of inducing values.
     pub fn inducing(&self) -> usize {
-        self.u.len()
+        self.ax.len() * self.ay.len()
     }
 
     /// Posterior mean depth and latent variance at `queries`.
     pub fn predict(&self, queries: &[[f64; 2]]) -> (Vec<f64>, Vec<f64>) {
-        let m = self.u.len();
-        let (mut mean, mut var) = (Vec::new(), Vec::new());
-        for chunk in queries.chunks(256) {
-            let ks = DMatrix::from_fn(m, chunk.len(), |i, j| {
-                let dx = (self.u[i][0] - chunk[j][0]) * self.inv_ls[0];
-                let dy = (self.u[i][1] - chunk[j][1]) * self.inv_ls[1];
-                self.signal_var * (-0.5 * (dx * dx + dy * dy)).exp()
-            });
-            // Unchecked: a successful Cholesky's factor has a positive diagonal.
-            let v1 = self.luu.l().solve_lower_triangular_unchecked(&ks);
-            let v2 = self.la.l().solve_lower_triangular_unchecked(&ks);
-            for j in 0..chunk.len() {
-                mean.push(self.prior_mean + ks.column(j).dot(&self.weights));
-                let v = self.signal_var - v1.column(j).norm_squared() + v2.column(j).norm_squared();
-                var.push(v.max(0.0));
+        let (nx, m) = (self.ax.len(), self.inducing());
+        let mut ks = vec![0.0; m * queries.len()];
+        let (mut fx, mut fy) = (Vec::new(), Vec::new());
+        for (col, q) in ks.chunks_exact_mut(m).zip(queries) {
+            gauss_row(&self.ax, q[0], self.inv_ls[0], 1.0, &mut fx);
+            gauss_row(&self.ay, q[1], self.inv_ls[1], 1.0, &mut fy);
+            for (row, &e) in col.chunks_exact_mut(nx).zip(&fy) {
+                let c = self.signal_var * e;
+                row.iter_mut().zip(&fx).for_each(|(d, &v)| *d = c * v);
             }
         }
+        // v1 = Luu⁻¹ k*, v2 = L_B⁻¹ v1: var = σf² − |v1|² + |v2|².
+        dense::solve_lower(&self.luu, m, &mut ks, self.threads);
+        let mean: Vec<f64> = ks
+            .chunks_exact(m)
+            .map(|k| self.prior_mean + k.iter().zip(&self.weights).map(|(a, b)| a * b).sum::<f64>())
+            .collect();
+        let mut v2 = ks.clone();
+        dense::solve_lower(&self.lb, m, &mut v2, self.threads);
+        let var = ks
+            .chunks_exact(m)
+            .zip(v2.chunks_exact(m))
+            .map(|(a, b)| {
+                let n1: f64 = a.iter().map(|x| x * x).sum();
+                let n2: f64 = b.iter().map(|x| x * x).sum();
+                (self.signal_var - n1 + n2).max(0.0)
+            })
+            .collect();
         (mean, var)
+    }
+}
+
+/// Lower Cholesky factors of `Kuu + jitter·I` and of `I + Luu⁻¹ C Luu⁻ᵀ` (`None` when
+/// either is numerically indefinite).
+fn whitened(
+    ax: &[f64],
+    ay: &[f64],
+    inv_ls: [f64; 2],
+    sf2: f64,
+    jitter: f64,
+    c: &[f64],
+    threads: usize,
+) -> Option<(Vec<f64>, Vec<f64>)> {
+    let (nx, m) = (ax.len(), ax.len() * ay.len());
+    let mut luu = vec![0.0; m * m];
+    for b in 0..m {
+        let (ib, jb) = (b % nx, b / nx);
+        for a in b..m {
+            let (ia, ja) = (a % nx, a / nx);
+            let dx = (ax[ia] - ax[ib]) * inv_ls[0];
+            let dy = (ay[ja] - ay[jb]) * inv_ls[1];
+            let diag = if a == b { jitter } else { 0.0 };
+            luu[b * m + a] = sf2 * (-0.5 * (dx * dx + dy * dy)).exp() + diag;
+        }
+    }
+    if !dense::cholesky(&mut luu, m, threads) {
+        return None;
+    }
+    zero_upper(&mut luu, m);
+    let mut lb = c.to_vec();
+    dense::solve_lower(&luu, m, &mut lb, threads); // Y = Luu⁻¹ C
+    transpose_in_place(&mut lb, m); // Yᵀ = C Luu⁻ᵀ
+    dense::solve_lower(&luu, m, &mut lb, threads); // Luu⁻¹ C Luu⁻ᵀ
+    for i in 0..m {
+        lb[i * m + i] += 1.0;
+    }
+    if !dense::cholesky(&mut lb, m, threads) {
+        return None;
+    }
+    zero_upper(&mut lb, m);
+    Some((luu, lb))
+}
+
+fn zero_upper(l: &mut [f64], n: usize) {
+    for c in 0..n {
+        l[c * n..c * n + c].iter_mut().for_each(|v| *v = 0.0);
+    }
+}
+
+fn transpose_in_place(a: &mut [f64], n: usize) {
+    for c in 0..n {
+        for r in c + 1..n {
+            a.swap(c * n + r, r * n + c);
+        }
+    }
+}
+
+/// `x ← L⁻ᵀ x` for the column-major lower factor `l` (`n × n`), one right-hand side.
+fn solve_upper_transposed(l: &[f64], n: usize, x: &mut [f64]) {
+    for i in (0..n).rev() {
+        let col = &l[i * n..(i + 1) * n];
+        let s: f64 = col[i + 1..]
+            .iter()
+            .zip(&x[i + 1..])
+            .map(|(a, b)| a * b)
+            .sum();
+        x[i] = (x[i] - s) / col[i];
     }
 }
 
