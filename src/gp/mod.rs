@@ -12,10 +12,12 @@ pub mod dense;
 pub mod exact;
 pub mod example;
 pub mod hyper;
+pub mod inducing;
 pub mod kernel;
 pub mod learn;
 pub mod local;
 pub mod map;
+pub mod summary;
 
 pub use config::MapConfig;
 pub use data::{Input, TrainingSet};
