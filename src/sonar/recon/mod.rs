@@ -173,6 +173,8 @@ pub struct Reconstructor {
     /// How the bed varies along the track (the fusion's relief prior).
     relief: ReliefStats,
     smoother: Smoother,
+    /// The relief prior of the ping being inverted (sets the model error of its slopes).
+    cur_prior: ReliefPrior,
     /// Some ping has come with DVL anchors (the cross-track slope is measured).
     dvl_seen: bool,
     obs: Vec<fuse::Obs>,
@@ -215,6 +217,11 @@ impl Reconstructor {
                 cfg.relief_memory,
             ),
             smoother: Smoother::default(),
+            cur_prior: ReliefPrior {
+                slope_var: 0.0,
+                length: 1.0,
+                regional_var: 0.0,
+            },
             dvl_seen: false,
             obs: Vec::new(),
             fused: Vec::new(),

@@ -57,6 +57,7 @@ impl Reconstructor {
         self.relief.push(g.sx, g.sy, g.sz + g.v0 * g.cos_p, cross);
         self.dvl_seen |= !anchors.is_empty();
         let prior = self.relief_prior();
+        self.cur_prior = prior;
         for si in 0..2 {
             self.smooth_shading(si, g);
         }
@@ -325,6 +326,7 @@ impl Reconstructor {
         let albedo_var = cfg.albedo_std * cfg.albedo_std;
         let albedo_white = albedo_var * 2.0 * cfg.albedo_length;
         let feedback = cfg.depression_feedback;
+        let relief = self.cur_prior;
         // Running mean of the slope over ~2 m: the even non-linear term of the inversion.
         let keep_t = (-g.dr / 2.0).exp();
         let mut t_smooth = 0.0f64;
@@ -350,6 +352,7 @@ impl Reconstructor {
                 water += 1;
             }
             let (mut m_slope, mut m_var, mut m_tan2) = (f64::NAN, f64::NAN, 0.0f64);
+            let mut m_model = 0.0f64;
             if sin_b >= sin_cone {
                 // Near nadir: shading cannot tell slopes apart; continue flat.
                 (sa, ca) = (0.0, 1.0);
@@ -390,6 +393,25 @@ impl Reconstructor {
                         m_slope = -t_raw;
                         m_var = qnoise * corr * tan_b * tan_b;
                         m_tan2 = tan_b * tan_b;
+                        // Model error: the sample was inverted at the depression of
+                        // `v_ref`, the bed may lie elsewhere by δv — the profile's own
+                        // departure beyond the feedback bound, and the local relief the
+                        // prior expects at this range — and a depression error δv reads as
+                        // a slope error of about (1 + γ)·δv/u, γ the log-slope of
+                        // pattern × cos θ in sin β (the same error a point too high feeds
+                        // back, see `depression_feedback`).
+                        let gam = {
+                            let (lo, hi) = (sin_b * 0.97, (sin_b * 1.03).min(1.0));
+                            match (pat.value(g.key(s, lo)), pat.value(g.key(s, hi))) {
+                                (Some(a), Some(b)) if a > 0.0 && b > 0.0 => {
+                                    ((b / a).ln() / (hi / lo).ln()).clamp(-3.0, 3.0)
+                                }
+                                _ => 0.0,
+                            }
+                        };
+                        let uu = u.max(g.dr);
+                        let dv2 = (v - v_ref).powi(2) + 2.0 * relief.slope_var * relief.length * uu;
+                        m_model = (1.0 + gam).powi(2) * dv2 / (uu * uu);
                         t_smooth = keep_t * t_smooth + (1.0 - keep_t) * t;
                         ca = 1.0 / (1.0 + t * t).sqrt();
                         sa = t * ca;
@@ -404,7 +426,9 @@ impl Reconstructor {
             }
             let nq = qnoise * corr + albedo_white / (u - u_before).max(0.02);
             if m_var.is_finite() {
-                m_var = nq * m_tan2;
+                // The model error is coherent over the relief's correlation length.
+                let white = 2.0 * relief.length / (u - u_before).max(0.02);
+                m_var = nq * m_tan2 + m_model * white;
             }
             self.prof.push(ProfPt {
                 u,

@@ -35,6 +35,9 @@ pub struct BandErrors {
     /// All points: Σe², Σ(flat guess error)², n.
     pub all: (f64, f64, usize),
     pub stats: ReconStats,
+    /// Every scored point: (distance from the vehicle, error, σ, depth − the ping's nadir
+    /// depth, side: +1 starboard), for analysis.
+    pub samples: Vec<[f64; 5]>,
 }
 
 impl BandErrors {
@@ -48,6 +51,7 @@ impl BandErrors {
         self.all.0 += o.all.0;
         self.all.1 += o.all.1;
         self.all.2 += o.all.2;
+        self.samples.extend_from_slice(&o.samples);
         let (s, t) = (&mut self.stats, &o.stats);
         s.pings += t.pings;
         s.pings_used += t.pings_used;
@@ -86,6 +90,8 @@ pub struct Flight {
     pub line_m: f64,
     /// Give the reconstruction the DVL's cross-track beams as anchors.
     pub dvl: bool,
+    /// The simulator's reflectivity texture, speckle and DVL range noise off (for analysis).
+    pub quiet: bool,
 }
 
 impl Default for Flight {
@@ -95,6 +101,7 @@ impl Default for Flight {
             lines: 2,
             line_m: 70.0,
             dvl: true,
+            quiet: false,
         }
     }
 }
@@ -102,8 +109,13 @@ impl Default for Flight {
 /// Fly `bed` (seeded heading and start), reconstruct, score.
 pub fn run(bed: &Lakebed, seed: u64, flight: Flight, cfg: &ReconConfig) -> BandErrors {
     let mut rng = ChaCha8Rng::seed_from_u64(seed.wrapping_mul(0x9E37_79B9) ^ 0xBED);
-    let sonar = SonarModel::new(SonarSettings::default(), seed);
-    let dvl_s = DvlSettings::default();
+    let (mut son_s, mut dvl_s) = (SonarSettings::default(), DvlSettings::default());
+    if flight.quiet {
+        son_s.reflectivity_std = 0.0;
+        son_s.speckle_std = 0.0;
+        dvl_s.range_noise = 0.0;
+    }
+    let sonar = SonarModel::new(son_s, seed);
     // What the PD0 fixed leader of the simulated DVL says; the rest from the config.
     let dvl_cfg = ReconConfig {
         dvl_beam_angle_deg: dvl_s.beam_angle,
@@ -125,7 +137,8 @@ pub fn run(bed: &Lakebed, seed: u64, flight: Flight, cfg: &ReconConfig) -> BandE
     let step = speed / rate;
     let mut recon = Reconstructor::new(cfg.clone(), LocalFrame::new(LatLon::new(45.0, 10.0)));
     let mut pts: Vec<DepthPoint> = Vec::new();
-    let mut at: std::collections::HashMap<u64, (f64, f64, f64)> = Default::default();
+    let mut at: std::collections::HashMap<u64, (f64, f64, f64, f64)> = Default::default();
+    let mut heading_of: std::collections::HashMap<u64, (f64, f64)> = Default::default();
     let mut t = 1_700_000_000_000_000u64;
     for line in 0..flight.lines {
         let off = (line as f64 - 0.5 * (flight.lines as f64 - 1.0)) * 25.0;
@@ -197,7 +210,8 @@ pub fn run(bed: &Lakebed, seed: u64, flight: Flight, cfg: &ReconConfig) -> BandE
             } else {
                 Vec::new()
             };
-            at.insert(t, (x, y, z));
+            at.insert(t, (x, y, z, d + altitude.unwrap_or(f64::NAN)));
+            heading_of.insert(t, heading.to_radians().sin_cos());
             recon.push_ping_into(&ping, &pose, &anchors, &mut pts);
             t += (1e6 / rate) as u64;
         }
@@ -209,11 +223,11 @@ pub fn run(bed: &Lakebed, seed: u64, flight: Flight, cfg: &ReconConfig) -> BandE
     };
     for p in &pts {
         let key = (p.t.unwrap() * 1e6).round() as u64;
-        let &(x, y, z0) = at
-            .get(&key)
-            .or_else(|| at.get(&(key + 1)))
-            .or_else(|| at.get(&(key.wrapping_sub(1))))
+        let key = [key, key + 1, key.wrapping_sub(1)]
+            .into_iter()
+            .find(|k| at.contains_key(k))
             .expect("every point has its ping");
+        let (x, y, z0, nadir) = at[&key];
         let Some(truth) = bed.depth(p.x, p.y) else {
             continue;
         };
@@ -229,6 +243,12 @@ pub fn run(bed: &Lakebed, seed: u64, flight: Flight, cfg: &ReconConfig) -> BandE
             e.all.0 += err * err;
             e.all.1 += (z0 - truth).powi(2);
             e.all.2 += 1;
+            let side = if (p.x - x) * heading_of[&key].1 - (p.y - y) * heading_of[&key].0 > 0.0 {
+                1.0
+            } else {
+                -1.0
+            };
+            e.samples.push([dist, err, sigma, p.depth - nadir, side]);
         }
     }
     e
@@ -398,5 +418,92 @@ pub fn check(
                 + st.dropped_nadir_mismatch
                 + st.dropped_no_pattern
         );
+    }
+}
+
+/// Analysis (run by hand): per bed and band, quantiles of |error|/σ, and the error's
+/// regression on the point's departure from its ping's nadir depth.
+#[test]
+#[ignore]
+fn terrain_diag() {
+    let cfg = ReconConfig::default();
+    let quiet = std::env::var("DIAG_QUIET").is_ok();
+    let names: Vec<String> = std::env::var("DIAG_BEDS")
+        .map(|v| v.split(',').map(str::to_string).collect())
+        .unwrap_or_else(|_| terrain::NAMES.iter().map(|s| s.to_string()).collect());
+    let names: Vec<&str> = names.iter().map(String::as_str).collect();
+    let flight = Flight {
+        quiet,
+        ..Flight::default()
+    };
+    let res = sweep(&names, &[1, 2, 3], flight, &cfg);
+    for (name, pooled, per) in &res {
+        eprintln!("{}", row(name, pooled));
+        for (k, e) in per.iter().enumerate() {
+            eprintln!("{}", row(&format!("  seed {}", k + 1), e));
+        }
+        for (b, &(lo, hi)) in BANDS.iter().enumerate() {
+            let side_bias = |sd: f64| {
+                let v: Vec<f64> = pooled
+                    .samples
+                    .iter()
+                    .filter(|s| s[0] >= lo && s[0] < hi && s[4] == sd)
+                    .map(|s| s[1])
+                    .collect();
+                v.iter().sum::<f64>() / v.len().max(1) as f64
+            };
+            let dep_bias = |deeper: bool| {
+                let v: Vec<f64> = pooled
+                    .samples
+                    .iter()
+                    .filter(|s| s[0] >= lo && s[0] < hi && (s[3] > 0.0) == deeper)
+                    .map(|s| s[1])
+                    .collect();
+                let n = v.len().max(1) as f64;
+                (
+                    v.iter().sum::<f64>() / n,
+                    (v.iter().map(|e| e * e).sum::<f64>() / n).sqrt(),
+                )
+            };
+            let (dn, up) = (dep_bias(true), dep_bias(false));
+            eprintln!(
+                "  band {b}: bias port {:+.2} stbd {:+.2}; below nadir depth {:+.2}/{:.2}, above {:+.2}/{:.2}",
+                side_bias(-1.0),
+                side_bias(1.0),
+                dn.0,
+                dn.1,
+                up.0,
+                up.1
+            );
+            let mut z: Vec<f64> = Vec::new();
+            let (mut sxy, mut sxx, mut sd, mut se, mut n) = (0.0, 0.0, 0.0, 0.0, 0.0);
+            let mut sig = Vec::new();
+            for s in pooled.samples.iter().filter(|s| s[0] >= lo && s[0] < hi) {
+                z.push((s[1] / s[2]).abs());
+                sig.push(s[2]);
+                sd += s[3];
+                se += s[1];
+                sxy += s[3] * s[1];
+                sxx += s[3] * s[3];
+                n += 1.0;
+            }
+            if z.is_empty() {
+                continue;
+            }
+            z.sort_by(f64::total_cmp);
+            sig.sort_by(f64::total_cmp);
+            let q = |v: &[f64], f: f64| v[((v.len() - 1) as f64 * f) as usize];
+            let cov = sxy / n - sd / n * se / n;
+            let var = sxx / n - (sd / n).powi(2);
+            eprintln!(
+                "  band {b}: |e|/σ p50 {:.2} p90 {:.2} p95 {:.2}; σ p50 {:.2}; dep rms {:.2}, err~dep slope {:+.2}",
+                q(&z, 0.5),
+                q(&z, 0.9),
+                q(&z, 0.95),
+                q(&sig, 0.5),
+                (sxx / n).sqrt(),
+                cov / var.max(1e-12)
+            );
+        }
     }
 }
