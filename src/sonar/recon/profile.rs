@@ -427,7 +427,7 @@ impl Reconstructor {
             let nq = qnoise * corr + albedo_white / (u - u_before).max(0.02);
             if m_var.is_finite() {
                 // The model error is coherent over the relief's correlation length.
-                let white = 2.0 * relief.length.max(0.5 * u) / (u - u_before).max(0.02);
+                let white = 2.0 * relief.length.max(0.25 * u) / (u - u_before).max(0.02);
                 m_var = nq * m_tan2 + m_model * white;
             }
             self.prof.push(ProfPt {
