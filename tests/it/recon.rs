@@ -300,8 +300,10 @@ fn iver2_nadir_matches_depth_plus_altitude_and_depths_are_plausible() {
             v.len()
         );
         // Met within 10 m only. Measured: +0.02 / −0.26 / −1.23 / −1.42 / −1.94 m against σ
-        // 0.56 / 0.85 / 1.01 / 1.01 / 1.06 m: the far range of the real log still reads
-        // shallow, beyond its own σ past 10 m (issue 12, not solved without DVL anchors).
+        // 0.60 / 0.94 / 1.21 / 1.36 / 1.66 m (recon3; was 0.56 / 0.85 / 1.01 / 1.01 / 1.06):
+        // the far range of the real log still reads shallow, beyond its own σ at 20–30 m
+        // (issue 12, not solved without DVL anchors; `iver2_far_range_variants` shows
+        // which settings move it).
         if b <= 1 {
             assert!(med.abs() <= 2.0 * s + 0.5, "{trend}");
         }
@@ -479,4 +481,106 @@ fn recon_dead_reckons_from_a_water_linked_log() {
         .unwrap();
     assert!(mismatch <= 5, "{stdout}");
     assert!(pts.len() > 50_000, "{stdout}");
+}
+
+/// Analysis (run by hand): the Iver2 far range, depth − nadir by band, under config variants
+/// that switch off one suspect at a time (issue 12's leads).
+#[test]
+#[ignore]
+fn iver2_far_range_variants() {
+    let Some(pings) = iver2_pings() else { return };
+    let frame = LocalFrame::new(LatLon::new(48.44545, -68.827935));
+    let base = ReconConfig::default();
+    let variants: [(&str, ReconConfig); 8] = [
+        ("default", base.clone()),
+        (
+            "feedback 0",
+            ReconConfig {
+                depression_feedback: 0.0,
+                ..base.clone()
+            },
+        ),
+        (
+            "albedo_highpass 0",
+            ReconConfig {
+                albedo_highpass: 0.0,
+                ..base.clone()
+            },
+        ),
+        (
+            "decimate 1",
+            ReconConfig {
+                decimate: 1,
+                ..base.clone()
+            },
+        ),
+        (
+            "per-side pattern",
+            ReconConfig {
+                pattern_per_side: true,
+                ..base.clone()
+            },
+        ),
+        (
+            "decimate 2",
+            ReconConfig {
+                decimate: 2,
+                ..base.clone()
+            },
+        ),
+        (
+            "smooth 1",
+            ReconConfig {
+                smooth_samples: 1,
+                ..base.clone()
+            },
+        ),
+        (
+            "fb 0 + per side",
+            ReconConfig {
+                depression_feedback: 0.0,
+                pattern_per_side: true,
+                ..base.clone()
+            },
+        ),
+    ];
+    for (name, cfg) in variants {
+        let mut r = Reconstructor::new(cfg, frame);
+        let mut pts = Vec::new();
+        let mut nadir = std::collections::HashMap::new();
+        for ping in &pings {
+            if let Some(pose) = r.pose_from_ping(ping) {
+                nadir.insert(ping.t_us, (pose.depth + pose.altitude.unwrap(), pose));
+                r.push_ping_into(ping, &pose, &[], &mut pts);
+            }
+        }
+        r.finish(&mut pts);
+        let mut bands: [Vec<f64>; 5] = Default::default();
+        for p in &pts {
+            let key = (p.t.unwrap() * 1e6).round() as u64;
+            let Some(&(z0, pose)) = nadir.get(&key).or_else(|| nadir.get(&(key + 1))) else {
+                continue;
+            };
+            let (sh, ch) = pose.heading.to_radians().sin_cos();
+            let across = ((p.x - pose.x) * ch - (p.y - pose.y) * sh).abs();
+            if let Some(b) = [5.0, 10.0, 15.0, 20.0, 30.0]
+                .iter()
+                .position(|&hi| across < hi)
+            {
+                bands[b].push(p.depth - z0);
+            }
+        }
+        let med: Vec<String> = bands
+            .iter_mut()
+            .map(|v| {
+                v.sort_by(f64::total_cmp);
+                v.get(v.len() / 2)
+                    .map_or("-".into(), |m| format!("{m:+.2}"))
+            })
+            .collect();
+        eprintln!(
+            "iver2 {name:<18} median depth − nadir by band: {}",
+            med.join(" / ")
+        );
+    }
 }

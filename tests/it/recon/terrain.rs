@@ -111,9 +111,17 @@ pub fn run(bed: &Lakebed, seed: u64, flight: Flight, cfg: &ReconConfig) -> BandE
     let mut rng = ChaCha8Rng::seed_from_u64(seed.wrapping_mul(0x9E37_79B9) ^ 0xBED);
     let (mut son_s, mut dvl_s) = (SonarSettings::default(), DvlSettings::default());
     if flight.quiet {
-        son_s.reflectivity_std = 0.0;
-        son_s.speckle_std = 0.0;
-        dvl_s.range_noise = 0.0;
+        // For analysis, `DIAG_KEEP` keeps one source on: refl, speckle or dvl.
+        let keep = std::env::var("DIAG_KEEP").unwrap_or_default();
+        if keep != "refl" {
+            son_s.reflectivity_std = 0.0;
+        }
+        if keep != "speckle" {
+            son_s.speckle_std = 0.0;
+        }
+        if keep != "dvl" {
+            dvl_s.range_noise = 0.0;
+        }
     }
     let sonar = SonarModel::new(son_s, seed);
     // What the PD0 fixed leader of the simulated DVL says; the rest from the config.
@@ -349,34 +357,35 @@ fn terrain_report() {
 /// What each bed class must meet (pooled over the seeds): the largest all-points RMSE as a
 /// fraction of the flat guess, the largest |bias| in any band, the least and most share of
 /// points within 2σ in any band. The issue asks 0.5 / 0.2 / 90–98 % for every class; where
-/// that is not met the bound is what was measured (with a margin) — NOT the issue's target:
-/// on rough beds the sim's 5 % reflectivity texture is as large in the far-range shading as
-/// the relief and the fusion falls back to the anchors (ratio 1.1–1.7, not 0.5); steep planes
-/// are not followed beyond 15 m and their far points' σ is far too small there.
+/// that is not met the bound is what was measured (with a margin) — NOT the issue's target.
+/// Measured by `recon3` (3 seeds pooled; per-seed spread of the ratio in brackets), with the
+/// slopes' model error from the depression they were inverted at (`profile.rs`): rough beds
+/// now fall back toward the anchors (ratio ~1, not 0.5: the sim's reflectivity texture and
+/// the 2-D inversion of a 3-D bed leave the far-range shading of rough beds undetermined),
+/// steep planes are still not followed beyond 15 m and their far points' σ is too small.
 pub const BOUNDS: [(&str, f64, f64, f64, f64); 11] = [
-    // Measured (3 seeds pooled): 0.16 m absolute (checked < 0.2 below) / bias 0.02 / 100 %.
+    // 0.15 m absolute (checked < 0.2 below) / bias 0.02 / 100 %.
     ("plane-0", f64::INFINITY, 0.2, 0.9, 1.0),
-    // 0.23 (per seed 0.21–0.24) / 0.15 / 99 %.
+    // 0.22 / 0.12 / 99 %.
     ("plane-5", 0.3, 0.2, 0.9, 1.0),
-    // 0.32 (0.31–0.32) / 0.20 (far range too deep) / 62 %.
-    ("plane-10", 0.4, 0.3, 0.55, 1.0),
-    // 0.37 (0.36–0.37) / 0.49 / 6 % at 20–30 m: the σ of the steep plane's far range is
-    // far too small (not met; the in-2σ bound here only guards the rest of the table).
-    ("plane-15", 0.45, 0.6, 0.03, 1.0),
-    // 0.50 (0.50–0.51) / 0.92 / 0 % at 20–30 m (not met, as plane-15).
-    ("plane-25", 0.6, 1.1, 0.0, 1.0),
-    // 1.67 (1.47–1.77) / 0.02 / 99 %: 0.25 m against a flat guess of 0.15 m.
-    ("fractal-gentle", 1.85, 0.2, 0.9, 1.0),
-    // 1.15 (1.09–1.23) / 0.07 / 91 %.
-    ("fractal-moderate", 1.25, 0.2, 0.85, 1.0),
-    // 1.20 (1.09–1.32) / 0.06 / 68 %.
-    ("fractal-rugged", 1.3, 0.2, 0.6, 1.0),
-    // 1.15 (0.88–1.51) / 0.55 / 60 %.
-    ("channels", 1.25, 0.65, 0.5, 1.0),
-    // 1.09 (1.06–1.14) / 0.07 / 87 %.
-    ("terraces", 1.2, 0.2, 0.8, 1.0),
-    // 1.08 (0.95–1.14) / 0.10 / 78 %.
-    ("mixed", 1.2, 0.2, 0.7, 1.0),
+    // 0.32 / 0.19 (far range too deep) / 86 % (was 62 %).
+    ("plane-10", 0.4, 0.3, 0.8, 1.0),
+    // 0.36 / 0.43 / 68 % at 20–30 m (was 0.49 / 6 %; not met).
+    ("plane-15", 0.45, 0.5, 0.6, 1.0),
+    // 0.50 / 0.92 / 5 % at 20–30 m (was 0 %; not met, as plane-15).
+    ("plane-25", 0.6, 1.1, 0.03, 1.0),
+    // 1.51 (was 1.67) / 0.02 / 99 %: 0.23 m against a flat guess of 0.15 m.
+    ("fractal-gentle", 1.6, 0.2, 0.9, 1.0),
+    // 1.04 (was 1.15) / 0.06 / 91 %.
+    ("fractal-moderate", 1.12, 0.2, 0.88, 1.0),
+    // 1.01 (was 1.20) / 0.07 / 84 % (was 68 %).
+    ("fractal-rugged", 1.1, 0.2, 0.8, 1.0),
+    // 1.08 (was 1.15) / 0.50 / 68 % (was 60 %).
+    ("channels", 1.15, 0.6, 0.63, 1.0),
+    // 0.93 (was 1.09) / 0.05 / 96 % (was 87 %).
+    ("terraces", 1.0, 0.2, 0.9, 1.0),
+    // 0.97 (was 1.08) / 0.12 / 88 % (was 78 %).
+    ("mixed", 1.05, 0.2, 0.85, 1.0),
 ];
 
 pub fn check(
