@@ -18,6 +18,8 @@ pub struct BeamPattern {
     mom: Vec<[f64; 5]>,
     /// Fitted table at bin centres, NaN where too few samples were near.
     table: Vec<f32>,
+    /// Its log-slope `d ln Φ / d ln sin β` at bin centres (0 where unknown).
+    dlog: Vec<f32>,
     peak: f32,
     bin_per_unit: f64,
     /// Forgetting factor applied per ping.
@@ -33,6 +35,7 @@ impl BeamPattern {
         BeamPattern {
             mom: vec![[0.0; 5]; bins],
             table: vec![f32::NAN; bins],
+            dlog: vec![0.0; bins],
             peak: 0.0,
             bin_per_unit: bins as f64,
             keep: 1.0 - 1.0 / memory_pings.max(1.0),
@@ -103,6 +106,17 @@ impl BeamPattern {
                 self.peak = self.table[b];
             }
         }
+        // Centred differences in ln Φ over ln sin β (bin centres at (b + ½)/n).
+        for b in 0..n {
+            let (i, j) = (b.saturating_sub(1), (b + 1).min(n - 1));
+            let (a, c) = (self.table[i] as f64, self.table[j] as f64);
+            let (xa, xc) = (i as f64 + 0.5, j as f64 + 0.5);
+            self.dlog[b] = if j > i && a > 0.0 && c > 0.0 {
+                ((c / a).ln() / (xc / xa).ln()) as f32
+            } else {
+                0.0
+            };
+        }
     }
 
     /// `K·R·Φ(β)` at `beta = sin β`, linearly interpolated between bin centres; `None` where
@@ -126,6 +140,18 @@ impl BeamPattern {
             (true, true) => return None,
         };
         Some(v as f64)
+    }
+
+    /// `d ln Φ / d ln sin β` at `beta = sin β` (nearest bin; 0 where nothing was learned):
+    /// how much a depression error changes the predicted echo.
+    #[inline]
+    pub fn log_slope(&self, beta: f64) -> f64 {
+        let b = beta * self.bin_per_unit;
+        if b >= 0.0 && b < self.dlog.len() as f64 {
+            self.dlog[b as usize] as f64
+        } else {
+            0.0
+        }
     }
 
     /// Largest learned value (0 before anything is learned).

@@ -400,15 +400,7 @@ impl Reconstructor {
                         // a slope error of about (1 + γ)·δv/u, γ the log-slope of
                         // pattern × cos θ in sin β (the same error a point too high feeds
                         // back, see `depression_feedback`).
-                        let gam = {
-                            let (lo, hi) = (sin_b * 0.97, (sin_b * 1.03).min(1.0));
-                            match (pat.value(g.key(s, lo)), pat.value(g.key(s, hi))) {
-                                (Some(a), Some(b)) if a > 0.0 && b > 0.0 => {
-                                    ((b / a).ln() / (hi / lo).ln()).clamp(-3.0, 3.0)
-                                }
-                                _ => 0.0,
-                            }
-                        };
+                        let gam = pat.log_slope(g.key(s, sin_b)).clamp(-3.0, 3.0);
                         let uu = u.max(g.dr);
                         let dv2 = (v - v_ref).powi(2) + 2.0 * relief.slope_var * relief.length * uu;
                         m_model = (1.0 + gam).powi(2) * dv2 / (uu * uu);
