@@ -397,9 +397,9 @@ impl Reconstructor {
                         // `v_ref`, the bed may lie elsewhere by δv — the profile's own
                         // departure beyond the feedback bound, and the local relief the
                         // prior expects at this range — and a depression error δv reads as
-                        // a slope error of about (1 + γ)·δv/u, γ the log-slope of
-                        // pattern × cos θ in sin β (the same error a point too high feeds
-                        // back, see `depression_feedback`).
+                        // a slope error of about (1 + γ)·δv/u: 1 from cos θ ≈ sin β, γ the
+                        // learned pattern's log-slope in sin β (the same error a point too
+                        // high feeds back, see `depression_feedback`).
                         let gam = pat.log_slope(g.key(s, sin_b)).clamp(-3.0, 3.0);
                         let uu = u.max(g.dr);
                         let dv2 = (v - v_ref).powi(2) + 2.0 * relief.slope_var * relief.length * uu;
@@ -418,7 +418,11 @@ impl Reconstructor {
             }
             let nq = qnoise * corr + albedo_white / (u - u_before).max(0.02);
             if m_var.is_finite() {
-                // The model error is coherent over the relief's correlation length.
+                // The model error follows the bed's height off `v_ref`, which changes
+                // slowly: coherent over a quarter of the range (at least the relief's
+                // correlation length), as white noise its variance times 2·Lc/Δu. (Half
+                // the range did better on the terrain set but took the simulator paper
+                // site's whole-swath RMSE from 1.90 to 2.00 m, its bound.)
                 let white = 2.0 * relief.length.max(0.25 * u) / (u - u_before).max(0.02);
                 m_var = nq * m_tan2 + m_model * white;
             }
