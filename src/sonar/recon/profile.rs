@@ -57,6 +57,7 @@ impl Reconstructor {
         self.relief.push(g.sx, g.sy, g.sz + g.v0 * g.cos_p, cross);
         self.dvl_seen |= !anchors.is_empty();
         let prior = self.relief_prior();
+        self.cur_prior = prior;
         for si in 0..2 {
             self.smooth_shading(si, g);
         }
@@ -325,6 +326,7 @@ impl Reconstructor {
         let albedo_var = cfg.albedo_std * cfg.albedo_std;
         let albedo_white = albedo_var * 2.0 * cfg.albedo_length;
         let feedback = cfg.depression_feedback;
+        let relief = self.cur_prior;
         // Running mean of the slope over ~2 m: the even non-linear term of the inversion.
         let keep_t = (-g.dr / 2.0).exp();
         let mut t_smooth = 0.0f64;
@@ -350,6 +352,7 @@ impl Reconstructor {
                 water += 1;
             }
             let (mut m_slope, mut m_var, mut m_tan2) = (f64::NAN, f64::NAN, 0.0f64);
+            let mut m_model = 0.0f64;
             if sin_b >= sin_cone {
                 // Near nadir: shading cannot tell slopes apart; continue flat.
                 (sa, ca) = (0.0, 1.0);
@@ -390,6 +393,17 @@ impl Reconstructor {
                         m_slope = -t_raw;
                         m_var = qnoise * corr * tan_b * tan_b;
                         m_tan2 = tan_b * tan_b;
+                        // Model error: the sample was inverted at the depression of
+                        // `v_ref`, the bed may lie elsewhere by δv — the profile's own
+                        // departure beyond the feedback bound, and the local relief the
+                        // prior expects at this range — and a depression error δv reads as
+                        // a slope error of about (1 + γ)·δv/u: 1 from cos θ ≈ sin β, γ the
+                        // learned pattern's log-slope in sin β (the same error a point too
+                        // high feeds back, see `depression_feedback`).
+                        let gam = pat.log_slope(g.key(s, sin_b)).clamp(-3.0, 3.0);
+                        let uu = u.max(g.dr);
+                        let dv2 = (v - v_ref).powi(2) + 2.0 * relief.slope_var * relief.length * uu;
+                        m_model = (1.0 + gam).powi(2) * dv2 / (uu * uu);
                         t_smooth = keep_t * t_smooth + (1.0 - keep_t) * t;
                         ca = 1.0 / (1.0 + t * t).sqrt();
                         sa = t * ca;
@@ -404,7 +418,13 @@ impl Reconstructor {
             }
             let nq = qnoise * corr + albedo_white / (u - u_before).max(0.02);
             if m_var.is_finite() {
-                m_var = nq * m_tan2;
+                // The model error follows the bed's height off `v_ref`, which changes
+                // slowly: coherent over a quarter of the range (at least the relief's
+                // correlation length), as white noise its variance times 2·Lc/Δu. (Half
+                // the range did better on the terrain set but took the simulator paper
+                // site's whole-swath RMSE from 1.90 to 2.00 m, its bound.)
+                let white = 2.0 * relief.length.max(0.25 * u) / (u - u_before).max(0.02);
+                m_var = nq * m_tan2 + m_model * white;
             }
             self.prof.push(ProfPt {
                 u,

@@ -35,6 +35,9 @@ pub struct BandErrors {
     /// All points: Σe², Σ(flat guess error)², n.
     pub all: (f64, f64, usize),
     pub stats: ReconStats,
+    /// Every scored point: (distance from the vehicle, error, σ, depth − the ping's nadir
+    /// depth, side: +1 starboard), for analysis.
+    pub samples: Vec<[f64; 5]>,
 }
 
 impl BandErrors {
@@ -48,6 +51,7 @@ impl BandErrors {
         self.all.0 += o.all.0;
         self.all.1 += o.all.1;
         self.all.2 += o.all.2;
+        self.samples.extend_from_slice(&o.samples);
         let (s, t) = (&mut self.stats, &o.stats);
         s.pings += t.pings;
         s.pings_used += t.pings_used;
@@ -86,6 +90,8 @@ pub struct Flight {
     pub line_m: f64,
     /// Give the reconstruction the DVL's cross-track beams as anchors.
     pub dvl: bool,
+    /// The simulator's reflectivity texture, speckle and DVL range noise off (for analysis).
+    pub quiet: bool,
 }
 
 impl Default for Flight {
@@ -95,6 +101,7 @@ impl Default for Flight {
             lines: 2,
             line_m: 70.0,
             dvl: true,
+            quiet: false,
         }
     }
 }
@@ -102,8 +109,21 @@ impl Default for Flight {
 /// Fly `bed` (seeded heading and start), reconstruct, score.
 pub fn run(bed: &Lakebed, seed: u64, flight: Flight, cfg: &ReconConfig) -> BandErrors {
     let mut rng = ChaCha8Rng::seed_from_u64(seed.wrapping_mul(0x9E37_79B9) ^ 0xBED);
-    let sonar = SonarModel::new(SonarSettings::default(), seed);
-    let dvl_s = DvlSettings::default();
+    let (mut son_s, mut dvl_s) = (SonarSettings::default(), DvlSettings::default());
+    if flight.quiet {
+        // For analysis, `DIAG_KEEP` keeps one source on: refl, speckle or dvl.
+        let keep = std::env::var("DIAG_KEEP").unwrap_or_default();
+        if keep != "refl" {
+            son_s.reflectivity_std = 0.0;
+        }
+        if keep != "speckle" {
+            son_s.speckle_std = 0.0;
+        }
+        if keep != "dvl" {
+            dvl_s.range_noise = 0.0;
+        }
+    }
+    let sonar = SonarModel::new(son_s, seed);
     // What the PD0 fixed leader of the simulated DVL says; the rest from the config.
     let dvl_cfg = ReconConfig {
         dvl_beam_angle_deg: dvl_s.beam_angle,
@@ -125,7 +145,8 @@ pub fn run(bed: &Lakebed, seed: u64, flight: Flight, cfg: &ReconConfig) -> BandE
     let step = speed / rate;
     let mut recon = Reconstructor::new(cfg.clone(), LocalFrame::new(LatLon::new(45.0, 10.0)));
     let mut pts: Vec<DepthPoint> = Vec::new();
-    let mut at: std::collections::HashMap<u64, (f64, f64, f64)> = Default::default();
+    let mut at: std::collections::HashMap<u64, (f64, f64, f64, f64)> = Default::default();
+    let mut heading_of: std::collections::HashMap<u64, (f64, f64)> = Default::default();
     let mut t = 1_700_000_000_000_000u64;
     for line in 0..flight.lines {
         let off = (line as f64 - 0.5 * (flight.lines as f64 - 1.0)) * 25.0;
@@ -197,7 +218,8 @@ pub fn run(bed: &Lakebed, seed: u64, flight: Flight, cfg: &ReconConfig) -> BandE
             } else {
                 Vec::new()
             };
-            at.insert(t, (x, y, z));
+            at.insert(t, (x, y, z, d + altitude.unwrap_or(f64::NAN)));
+            heading_of.insert(t, heading.to_radians().sin_cos());
             recon.push_ping_into(&ping, &pose, &anchors, &mut pts);
             t += (1e6 / rate) as u64;
         }
@@ -209,11 +231,11 @@ pub fn run(bed: &Lakebed, seed: u64, flight: Flight, cfg: &ReconConfig) -> BandE
     };
     for p in &pts {
         let key = (p.t.unwrap() * 1e6).round() as u64;
-        let &(x, y, z0) = at
-            .get(&key)
-            .or_else(|| at.get(&(key + 1)))
-            .or_else(|| at.get(&(key.wrapping_sub(1))))
+        let key = [key, key + 1, key.wrapping_sub(1)]
+            .into_iter()
+            .find(|k| at.contains_key(k))
             .expect("every point has its ping");
+        let (x, y, z0, nadir) = at[&key];
         let Some(truth) = bed.depth(p.x, p.y) else {
             continue;
         };
@@ -229,6 +251,12 @@ pub fn run(bed: &Lakebed, seed: u64, flight: Flight, cfg: &ReconConfig) -> BandE
             e.all.0 += err * err;
             e.all.1 += (z0 - truth).powi(2);
             e.all.2 += 1;
+            let side = if (p.x - x) * heading_of[&key].1 - (p.y - y) * heading_of[&key].0 > 0.0 {
+                1.0
+            } else {
+                -1.0
+            };
+            e.samples.push([dist, err, sigma, p.depth - nadir, side]);
         }
     }
     e
@@ -329,34 +357,35 @@ fn terrain_report() {
 /// What each bed class must meet (pooled over the seeds): the largest all-points RMSE as a
 /// fraction of the flat guess, the largest |bias| in any band, the least and most share of
 /// points within 2σ in any band. The issue asks 0.5 / 0.2 / 90–98 % for every class; where
-/// that is not met the bound is what was measured (with a margin) — NOT the issue's target:
-/// on rough beds the sim's 5 % reflectivity texture is as large in the far-range shading as
-/// the relief and the fusion falls back to the anchors (ratio 1.1–1.7, not 0.5); steep planes
-/// are not followed beyond 15 m and their far points' σ is far too small there.
+/// that is not met the bound is what was measured (with a margin) — NOT the issue's target.
+/// Measured by `recon3` (3 seeds pooled; per-seed spread of the ratio in brackets), with the
+/// slopes' model error from the depression they were inverted at (`profile.rs`): rough beds
+/// now fall back toward the anchors (ratio ~1, not 0.5: the sim's reflectivity texture and
+/// the 2-D inversion of a 3-D bed leave the far-range shading of rough beds undetermined),
+/// steep planes are still not followed beyond 15 m and their far points' σ is too small.
 pub const BOUNDS: [(&str, f64, f64, f64, f64); 11] = [
-    // Measured (3 seeds pooled): 0.16 m absolute (checked < 0.2 below) / bias 0.02 / 100 %.
+    // 0.15 m absolute (checked < 0.2 below) / bias 0.02 / 100 %.
     ("plane-0", f64::INFINITY, 0.2, 0.9, 1.0),
-    // 0.23 (per seed 0.21–0.24) / 0.15 / 99 %.
+    // 0.22 / 0.12 / 99 %.
     ("plane-5", 0.3, 0.2, 0.9, 1.0),
-    // 0.32 (0.31–0.32) / 0.20 (far range too deep) / 62 %.
-    ("plane-10", 0.4, 0.3, 0.55, 1.0),
-    // 0.37 (0.36–0.37) / 0.49 / 6 % at 20–30 m: the σ of the steep plane's far range is
-    // far too small (not met; the in-2σ bound here only guards the rest of the table).
-    ("plane-15", 0.45, 0.6, 0.03, 1.0),
-    // 0.50 (0.50–0.51) / 0.92 / 0 % at 20–30 m (not met, as plane-15).
-    ("plane-25", 0.6, 1.1, 0.0, 1.0),
-    // 1.67 (1.47–1.77) / 0.02 / 99 %: 0.25 m against a flat guess of 0.15 m.
-    ("fractal-gentle", 1.85, 0.2, 0.9, 1.0),
-    // 1.15 (1.09–1.23) / 0.07 / 91 %.
-    ("fractal-moderate", 1.25, 0.2, 0.85, 1.0),
-    // 1.20 (1.09–1.32) / 0.06 / 68 %.
-    ("fractal-rugged", 1.3, 0.2, 0.6, 1.0),
-    // 1.15 (0.88–1.51) / 0.55 / 60 %.
-    ("channels", 1.25, 0.65, 0.5, 1.0),
-    // 1.09 (1.06–1.14) / 0.07 / 87 %.
-    ("terraces", 1.2, 0.2, 0.8, 1.0),
-    // 1.08 (0.95–1.14) / 0.10 / 78 %.
-    ("mixed", 1.2, 0.2, 0.7, 1.0),
+    // 0.32 / 0.19 (far range too deep) / 86 % (was 62 %).
+    ("plane-10", 0.4, 0.3, 0.8, 1.0),
+    // 0.36 / 0.43 / 68 % at 20–30 m (was 0.49 / 6 %; not met).
+    ("plane-15", 0.45, 0.5, 0.6, 1.0),
+    // 0.50 / 0.92 / 5 % at 20–30 m (was 0 %; not met, as plane-15).
+    ("plane-25", 0.6, 1.1, 0.03, 1.0),
+    // 1.51 (was 1.67) / 0.02 / 99 %: 0.23 m against a flat guess of 0.15 m.
+    ("fractal-gentle", 1.6, 0.2, 0.9, 1.0),
+    // 1.04 (was 1.15) / 0.06 / 91 %.
+    ("fractal-moderate", 1.12, 0.2, 0.88, 1.0),
+    // 1.01 (was 1.20) / 0.07 / 84 % (was 68 %).
+    ("fractal-rugged", 1.1, 0.2, 0.8, 1.0),
+    // 1.08 (was 1.15) / 0.50 / 68 % (was 60 %).
+    ("channels", 1.15, 0.6, 0.63, 1.0),
+    // 0.93 (was 1.09) / 0.05 / 96 % (was 87 %).
+    ("terraces", 1.0, 0.2, 0.9, 1.0),
+    // 0.97 (was 1.08) / 0.12 / 88 % (was 78 %).
+    ("mixed", 1.05, 0.2, 0.85, 1.0),
 ];
 
 pub fn check(
@@ -398,5 +427,92 @@ pub fn check(
                 + st.dropped_nadir_mismatch
                 + st.dropped_no_pattern
         );
+    }
+}
+
+/// Analysis (run by hand): per bed and band, quantiles of |error|/σ, and the error's
+/// regression on the point's departure from its ping's nadir depth.
+#[test]
+#[ignore]
+fn terrain_diag() {
+    let cfg = ReconConfig::default();
+    let quiet = std::env::var("DIAG_QUIET").is_ok();
+    let names: Vec<String> = std::env::var("DIAG_BEDS")
+        .map(|v| v.split(',').map(str::to_string).collect())
+        .unwrap_or_else(|_| terrain::NAMES.iter().map(|s| s.to_string()).collect());
+    let names: Vec<&str> = names.iter().map(String::as_str).collect();
+    let flight = Flight {
+        quiet,
+        ..Flight::default()
+    };
+    let res = sweep(&names, &[1, 2, 3], flight, &cfg);
+    for (name, pooled, per) in &res {
+        eprintln!("{}", row(name, pooled));
+        for (k, e) in per.iter().enumerate() {
+            eprintln!("{}", row(&format!("  seed {}", k + 1), e));
+        }
+        for (b, &(lo, hi)) in BANDS.iter().enumerate() {
+            let side_bias = |sd: f64| {
+                let v: Vec<f64> = pooled
+                    .samples
+                    .iter()
+                    .filter(|s| s[0] >= lo && s[0] < hi && s[4] == sd)
+                    .map(|s| s[1])
+                    .collect();
+                v.iter().sum::<f64>() / v.len().max(1) as f64
+            };
+            let dep_bias = |deeper: bool| {
+                let v: Vec<f64> = pooled
+                    .samples
+                    .iter()
+                    .filter(|s| s[0] >= lo && s[0] < hi && (s[3] > 0.0) == deeper)
+                    .map(|s| s[1])
+                    .collect();
+                let n = v.len().max(1) as f64;
+                (
+                    v.iter().sum::<f64>() / n,
+                    (v.iter().map(|e| e * e).sum::<f64>() / n).sqrt(),
+                )
+            };
+            let (dn, up) = (dep_bias(true), dep_bias(false));
+            eprintln!(
+                "  band {b}: bias port {:+.2} stbd {:+.2}; below nadir depth {:+.2}/{:.2}, above {:+.2}/{:.2}",
+                side_bias(-1.0),
+                side_bias(1.0),
+                dn.0,
+                dn.1,
+                up.0,
+                up.1
+            );
+            let mut z: Vec<f64> = Vec::new();
+            let (mut sxy, mut sxx, mut sd, mut se, mut n) = (0.0, 0.0, 0.0, 0.0, 0.0);
+            let mut sig = Vec::new();
+            for s in pooled.samples.iter().filter(|s| s[0] >= lo && s[0] < hi) {
+                z.push((s[1] / s[2]).abs());
+                sig.push(s[2]);
+                sd += s[3];
+                se += s[1];
+                sxy += s[3] * s[1];
+                sxx += s[3] * s[3];
+                n += 1.0;
+            }
+            if z.is_empty() {
+                continue;
+            }
+            z.sort_by(f64::total_cmp);
+            sig.sort_by(f64::total_cmp);
+            let q = |v: &[f64], f: f64| v[((v.len() - 1) as f64 * f) as usize];
+            let cov = sxy / n - sd / n * se / n;
+            let var = sxx / n - (sd / n).powi(2);
+            eprintln!(
+                "  band {b}: |e|/σ p50 {:.2} p90 {:.2} p95 {:.2}; σ p50 {:.2}; dep rms {:.2}, err~dep slope {:+.2}",
+                q(&z, 0.5),
+                q(&z, 0.9),
+                q(&z, 0.95),
+                q(&sig, 0.5),
+                (sxx / n).sqrt(),
+                cov / var.max(1e-12)
+            );
+        }
     }
 }
