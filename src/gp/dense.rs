@@ -184,6 +184,19 @@ pub fn solve_lower(l: &[f64], n: usize, x: &mut [f64], threads: usize) {
     });
 }
 
+/// `x ← L⁻ᵀ x` for the column-major lower factor `l` (`n × n`), one right-hand side.
+pub fn solve_upper_transposed(l: &[f64], n: usize, x: &mut [f64]) {
+    for i in (0..n).rev() {
+        let col = &l[i * n..(i + 1) * n];
+        let s: f64 = col[i + 1..]
+            .iter()
+            .zip(&x[i + 1..])
+            .map(|(a, b)| a * b)
+            .sum();
+        x[i] = (x[i] - s) / col[i];
+    }
+}
+
 /// Lower triangle of `(L·Lᵀ)⁻¹` from the lower Cholesky factor `l`, as a full column-major
 /// `n × n` buffer (strict upper triangle zero): `Y = L⁻¹`, then `K⁻¹ = YᵀY`.
 pub fn inverse_from_cholesky(l: &[f64], n: usize, threads: usize) -> Vec<f64> {

@@ -336,15 +336,7 @@ fn cholesky_solve_vec(l: &[f64], n: usize, x: &mut [f64]) {
             *xr -= lr * v;
         }
     }
-    for i in (0..n).rev() {
-        let col = &l[i * n..(i + 1) * n];
-        let s: f64 = col[i + 1..]
-            .iter()
-            .zip(&x[i + 1..])
-            .map(|(a, b)| a * b)
-            .sum();
-        x[i] = (x[i] - s) / col[i];
-    }
+    super::dense::solve_upper_transposed(l, n, x);
 }
 
 /// Log marginal likelihood and its log-space gradient at `hyper` (prior mean = data mean).

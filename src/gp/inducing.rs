@@ -167,7 +167,7 @@ impl InducingGp {
         // weights = B⁻¹ Luu⁻¹ b, so mean = μ + (Luu⁻¹ k*)ᵀ weights.
         dense::solve_lower(&luu, m, &mut rhs, 1);
         dense::solve_lower(&lb, m, &mut rhs, 1);
-        solve_upper_transposed(&lb, m, &mut rhs);
+        super::dense::solve_upper_transposed(&lb, m, &mut rhs);
         tracing::debug!(
             inducing = m,
             points = data.len(),
@@ -278,19 +278,6 @@ fn transpose_in_place(a: &mut [f64], n: usize) {
         for r in c + 1..n {
             a.swap(c * n + r, r * n + c);
         }
-    }
-}
-
-/// `x ← L⁻ᵀ x` for the column-major lower factor `l` (`n × n`), one right-hand side.
-fn solve_upper_transposed(l: &[f64], n: usize, x: &mut [f64]) {
-    for i in (0..n).rev() {
-        let col = &l[i * n..(i + 1) * n];
-        let s: f64 = col[i + 1..]
-            .iter()
-            .zip(&x[i + 1..])
-            .map(|(a, b)| a * b)
-            .sum();
-        x[i] = (x[i] - s) / col[i];
     }
 }
 

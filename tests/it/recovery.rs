@@ -468,20 +468,7 @@ fn replay_of_a_sim_recording_runs_the_daemon_pipeline_on_the_recorded_dives() {
     assert_eq!(r["dvl_records"].as_u64(), Some(ensembles), "{r}");
     // The same fusion as `bathyplan recon` (DVL dead reckoning from the same origin).
     let pts = dir.join("points.csv");
-    let o = run(&[
-        "recon",
-        "--sonar",
-        rec.join("sonar.81s").to_str().unwrap(),
-        "--dvl",
-        rec.join("dvl.pd0").to_str().unwrap(),
-        "--dvl-format",
-        "pd0",
-        "--origin",
-        "45.5,-73.6",
-        "--out",
-        pts.to_str().unwrap(),
-    ]);
-    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    crate::sim::recon(&rec, &pts);
     let rows = std::fs::read_to_string(&pts).unwrap().lines().count() as u64 - 1;
     assert_eq!(r["points"].as_u64(), Some(rows), "{r}");
     // `replan` decides at every surfacing from the 3 initial dives on while the budget of 12
