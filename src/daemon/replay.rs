@@ -161,7 +161,7 @@ fn prescan(reader: &journal::JournalReader, jdir: &Path) -> Result<Prescan, Daem
         live: BTreeMap::new(),
         decide_jobs: Vec::new(),
     };
-    // The decision job waiting for its answer: (index in plan_stops, dive).
+    // The decision job waiting for its answer: (index in decide_jobs, dive).
     let mut open: Option<(usize, usize)> = None;
     for e in reader.events() {
         let e = e.map_err(|e| fail(format!("{}: {e}", jdir.display())))?;
@@ -275,8 +275,11 @@ pub fn replay(
                 // The live daemon restarted here with a fresh worker rebuilt from the journal
                 // as it was: do the same, with the config that run was started with.
                 run += 1;
-                let run_cfg = pre.starts.get(run).map_or(&cfg, |s| &s.cfg);
-                worker = new_worker(run_cfg, origin, &out_dir)?;
+                let (run_cfg, run_origin) = pre
+                    .starts
+                    .get(run)
+                    .map_or((&cfg, origin), |s| (&s.cfg, s.origin));
+                worker = new_worker(run_cfg, run_origin, &out_dir)?;
                 if let Some(job) = scan.restore_job() {
                     warn(worker.handle(job));
                 }

@@ -57,6 +57,7 @@ struct Source {
     path: PathBuf,
     file: std::fs::File,
     queue: VecDeque<Job>,
+    buf: Vec<u8>,
     eof: bool,
 }
 
@@ -69,24 +70,26 @@ impl Source {
             path,
             file,
             queue: VecDeque::new(),
+            buf: vec![0u8; 64 * 1024],
             eof: false,
         })
     }
 
     /// The time of the next job, reading on as needed; `None` at the end of the file.
     fn head(&mut self, dec: &mut StreamDecoders, last_us: u64) -> Result<Option<u64>, DaemonError> {
-        let mut buf = vec![0u8; 64 * 1024];
         while self.queue.is_empty() && !self.eof {
             let n = self
                 .file
-                .read(&mut buf)
+                .read(&mut self.buf)
                 .map_err(|e| fail(format!("{}: {e}", self.path.display())))?;
             if n == 0 {
                 self.eof = true;
                 break;
             }
             let q = &mut self.queue;
-            dec.read(self.port, last_us, &buf[..n], &mut |job| q.push_back(job));
+            dec.read(self.port, last_us, &self.buf[..n], &mut |job| {
+                q.push_back(job)
+            });
         }
         Ok(self.queue.front().map(job_time))
     }
@@ -172,6 +175,11 @@ pub fn replay_record(
         memory.sample(report.records);
         warn(worker.handle(job));
     }
+    // A file cut short ends in an unfinished record: counted as dropped, as at a restart.
+    dec.restart(last_us, &mut |job| {
+        report.records += 1;
+        warn(worker.handle(job))
+    });
     while surfacing.next_end().is_some() {
         surfacing.surface(&mut worker, &policy, &no_live, &out_dir, &mut report);
     }

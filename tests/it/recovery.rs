@@ -512,6 +512,29 @@ fn replay_of_a_sim_recording_runs_the_daemon_pipeline_on_the_recorded_dives() {
     assert!(rmse < flat, "{rmse} vs {flat}");
     replay("r2");
     assert_same_outputs(&dir.join("r1"), &dir.join("r2"));
+    // A recording cut off mid-record: the whole records are taken, the tail counted as dropped.
+    let cut = dir.join("cut");
+    std::fs::create_dir(&cut).unwrap();
+    let rl = bathyplan::sim::s81::RECORD_LEN;
+    for f in ["record.json", "dvl.pd0"] {
+        std::fs::copy(rec.join(f), cut.join(f)).unwrap();
+    }
+    std::fs::write(cut.join("sonar.81s"), &sonar[..100 * rl + rl / 2]).unwrap();
+    let o = run(&[
+        "--config",
+        cfg.to_str().unwrap(),
+        "replay",
+        "--record",
+        cut.to_str().unwrap(),
+        "--out",
+        dir.join("r-cut").to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let rc: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.join("r-cut/replay.json")).unwrap())
+            .unwrap();
+    assert_eq!(rc["pings"], 100, "{rc}");
+    assert_eq!(rc["dropped_bytes"].as_u64(), Some((rl / 2) as u64), "{rc}");
     // Not a recording: one line, exit 2.
     let o = run(&[
         "--config",
