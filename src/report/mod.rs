@@ -1,5 +1,5 @@
 //! Figures (PNG) and reports for the experiments and the demo: heatmaps of a grid with a
-//! colour bar ([`heatmap`]), dive tracks with their swaths over a map ([`tracks`]), line
+//! colour bar ([`heatmap()`]), dive tracks with their swaths over a map ([`tracks()`]), line
 //! charts of per-dive series ([`chart`]), a self-contained HTML page ([`html`]), and the
 //! standard figure set of one survey in one call ([`survey`], for the demo).
 //!
