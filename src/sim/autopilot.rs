@@ -91,6 +91,8 @@ pub struct Autopilot {
     rebooted: bool,
     /// Replies waiting for their (delayed) time.
     outbox: VecDeque<(u64, MavMessage)>,
+    /// A ground station on the same link, if the scenario has one.
+    operator: Option<super::operator::Operator>,
     hb_period_us: u64,
     pos_period_us: u64,
     next_hb_us: u64,
@@ -145,6 +147,7 @@ impl Autopilot {
             down_until_us: None,
             rebooted: false,
             outbox: VecDeque::new(),
+            operator: super::operator::Operator::new(&s.operator),
             hb_period_us: 1_000_000,
             pos_period_us: rate_period(s.autopilot.position_rate),
             next_hb_us: 0,
@@ -228,6 +231,9 @@ impl Autopilot {
     fn handle(&mut self, f: Frame, sim: &mut Sim) {
         let t = sim.t_us();
         let peer = (f.system_id(), f.component_id());
+        if let Some(op) = &mut self.operator {
+            op.hear(t, peer, &f.message);
+        }
         let mission = MavMissionType::MAV_MISSION_TYPE_MISSION;
         let ack = |r: MavMissionResult| {
             MavMessage::MISSION_ACK(MISSION_ACK_DATA {
@@ -647,6 +653,13 @@ impl Autopilot {
                 self.stats.corrupted_out += 1;
             }
             out.push(bytes);
+        }
+        // The ground station's answers, from its own identity (the radio carries both).
+        if let Some(op) = &mut self.operator {
+            for m in op.poll(t) {
+                op.encoder.set_time_us(t);
+                out.push(op.encoder.encode(&m));
+            }
         }
         out
     }

@@ -10,6 +10,7 @@ pub mod autopilot;
 pub mod clock;
 pub mod dvl_model;
 pub mod engine;
+pub mod operator;
 pub mod pty;
 pub mod run;
 pub mod s81;

@@ -27,6 +27,36 @@ pub struct Scenario {
     pub dvl: DvlSettings,
     pub autopilot: AutopilotSettings,
     pub faults: FaultSettings,
+    pub operator: OperatorSettings,
+}
+
+/// An operator at a ground station on the link, answering plan proposals (`[operator]`).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct OperatorSettings {
+    /// `none` (no ground station), `approve` every plan, or `reject-first` (turn down the
+    /// first plan proposed, approve the rest).
+    pub answer: OperatorAnswer,
+    /// Seconds from hearing a proposal to answering it (simulated time).
+    pub delay_s: f64,
+}
+
+impl Default for OperatorSettings {
+    fn default() -> Self {
+        OperatorSettings {
+            answer: OperatorAnswer::None,
+            delay_s: 5.0,
+        }
+    }
+}
+
+/// How the simulated operator answers (`operator.answer`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum OperatorAnswer {
+    None,
+    Approve,
+    RejectFirst,
 }
 
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -179,6 +209,7 @@ impl Default for Scenario {
             dvl: DvlSettings::default(),
             autopilot: AutopilotSettings::default(),
             faults: FaultSettings::default(),
+            operator: OperatorSettings::default(),
         }
     }
 }
@@ -465,6 +496,7 @@ impl Scenario {
             non_negative(r, "faults.reboot_at")?;
         }
         non_negative(f.reboot_downtime, "faults.reboot_downtime")?;
+        non_negative(self.operator.delay_s, "operator.delay_s")?;
         Ok(())
     }
 

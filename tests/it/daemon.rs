@@ -584,3 +584,82 @@ fn the_systemd_unit_verifies_and_is_rated_safe() {
     );
     assert!(text.contains("Overall exposure level"));
 }
+
+/// Operator approval end to end: with `link.require_approval` every fresh plan is proposed
+/// over the link (BATHYPLAN_PLAN_PROPOSAL) and flown only once a ground station approves it
+/// (the simulator's `[operator]`, system 255, answering after 5 simulated seconds). A station
+/// that approves: the mission completes, one approval per plan flown. One that turns the first
+/// plan down: with nothing kept to fly instead, the mission ends there and says why.
+#[test]
+fn daemon_flies_only_plans_the_operator_approves() {
+    let tmp = tempfile::tempdir().unwrap();
+    let scenario = |dir: &Path, answer: &str| {
+        let p = dir.join("operator.toml");
+        std::fs::write(
+            &p,
+            format!("seed = 4\n[lakebed]\nname = \"paper-site\"\n[operator]\nanswer = \"{answer}\"\ndelay_s = 5.0\n"),
+        )
+        .unwrap();
+        p
+    };
+    let approve = tmp.path().join("approve");
+    std::fs::create_dir(&approve).unwrap();
+    let s = scenario(&approve, "approve");
+    let f = fly_in(
+        &approve,
+        s.to_str().unwrap(),
+        "replan",
+        4,
+        2,
+        &[],
+        "require_approval = true\n",
+    );
+    assert_eq!(
+        f.mission["status"], "completed",
+        "{}\n{}",
+        f.mission, f.stderr
+    );
+    assert_eq!(dives(&f.mission).len(), 4);
+    let proposed = f
+        .stderr
+        .matches("plan proposed; waiting for the operator")
+        .count();
+    let approved = f.stderr.matches("operator approved the plan").count();
+    let replans = f
+        .decisions
+        .iter()
+        .filter(|d| d["decision"] == "replan")
+        .count();
+    assert!(
+        proposed >= 1 && proposed == replans,
+        "{proposed} proposals, {replans} re-plans\n{}",
+        f.stderr
+    );
+    assert_eq!(approved, proposed, "{}", f.stderr);
+    let reject = tmp.path().join("reject");
+    std::fs::create_dir(&reject).unwrap();
+    let s = scenario(&reject, "reject-first");
+    let g = fly_in(
+        &reject,
+        s.to_str().unwrap(),
+        "replan",
+        4,
+        2,
+        &[],
+        "require_approval = true\n",
+    );
+    let status = g.mission["status"].as_str().unwrap();
+    assert!(
+        status.contains("the operator rejected plan 1"),
+        "{}\n{}",
+        g.mission,
+        g.stderr
+    );
+    assert_eq!(dives(&g.mission).len(), 2, "{}", g.mission);
+    assert_eq!(g.mission["uploads"], 1, "{}", g.mission);
+    println!(
+        "approval: {proposed} plans proposed and approved, mission completed (RMSE {:.2} m, flat {:.2} m); \
+         first plan rejected: mission ended after {} dives: {status}",
+        f.rmse, f.flat, dives(&g.mission).len()
+    );
+}
