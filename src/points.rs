@@ -23,6 +23,15 @@ pub struct DepthPoint {
 }
 
 impl DepthPoint {
+    /// Finite position and depth, and a noise variance (if any) finite and positive: a point
+    /// the map can take in.
+    pub fn is_usable(&self) -> bool {
+        self.x.is_finite()
+            && self.y.is_finite()
+            && self.depth.is_finite()
+            && self.noise_var.is_none_or(|v| v.is_finite() && v > 0.0)
+    }
+
     pub fn new(x: f64, y: f64, depth: f64) -> Self {
         DepthPoint {
             x,

@@ -10,7 +10,7 @@ use crate::fusion::{merge_by_time, DepthStream, NavSource};
 use crate::geo::{LatLon, LocalFrame};
 use crate::nav::DvlRecord;
 use crate::points::{write_points_csv, DepthPoint};
-use crate::sonar::{Ping, ReconConfig};
+use crate::sonar::Ping;
 use crate::stream::{Decoder, DropCounts};
 
 pub use crate::formats::{DvlFormat, SonarFormat};
@@ -213,7 +213,14 @@ pub fn run(args: Args, cfg: &Config) -> anyhow::Result<()> {
                 _ => bail!("{}: no DVL records could be decoded (dropped: {})", path.display(), dvl.drops),
             }
             println!("nav: dead reckoning from the DVL, started at the first ping's position");
-            let rc = &dvl_geometry(rc, path, dfmt);
+            // Each PD0 record carries its fixed leader's geometry, which the anchors use
+            // before the config's: say which applies.
+            if let Some(b) = recs.iter().find_map(|r| r.beams) {
+                println!(
+                    "dvl: beam angle {:.1}°, azimuths {:?}° (PD0 fixed leader; [recon] says {:.1}°)",
+                    b.angle_deg, b.azimuth_deg, rc.dvl_beam_angle_deg
+                );
+            }
             let mut stream = DepthStream::new(rc.clone(), frame, NavSource::Dvl);
             for input in merge_by_time(pings, recs) {
                 stream.push(input, &mut points);
@@ -281,34 +288,6 @@ pub fn run(args: Args, cfg: &Config) -> anyhow::Result<()> {
         );
     }
     Ok(())
-}
-
-/// `[recon]` with the DVL beam angle and layout of a PD0 log's fixed leader, when it states
-/// them (the config is the fallback).
-fn dvl_geometry(rc: &ReconConfig, path: &Path, fmt: DvlFormat) -> ReconConfig {
-    let mut out = rc.clone();
-    if fmt != DvlFormat::Pd0 {
-        return out;
-    }
-    let Ok(bytes) = std::fs::read(path) else {
-        return out;
-    };
-    let mut dec = crate::nav::pd0::Pd0Decoder::pd0();
-    dec.push(&bytes[..bytes.len().min(1 << 16)]);
-    dec.finish();
-    if let Some(e) = dec.next_record() {
-        if let Some(a) = e.beam_angle_deg {
-            out.dvl_beam_angle_deg = a;
-        }
-        if let Some(az) = e.beam_azimuths_deg() {
-            out.dvl_beam_azimuth_deg = az;
-        }
-        println!(
-            "dvl: beam angle {:.1}°, azimuths {:?}° (PD0 fixed leader; [recon] says {:.1}°)",
-            out.dvl_beam_angle_deg, out.dvl_beam_azimuth_deg, rc.dvl_beam_angle_deg
-        );
-    }
-    out
 }
 
 fn decode_dvl(path: &Path, fmt: DvlFormat) -> anyhow::Result<Decoded<DvlRecord>> {

@@ -113,11 +113,7 @@ pub async fn run(
     let intake = Intake::new(
         journal.clone(),
         jobs.clone(),
-        StreamDecoders::new(
-            cfg.ports.sonar_format,
-            cfg.ports.dvl_format,
-            cfg.link.system_id,
-        ),
+        StreamDecoders::for_config(cfg),
     );
     {
         // The autopilot's bytes too go to the journal before they are decoded; the GPS fixes

@@ -78,6 +78,17 @@ impl Intake {
     /// Bytes read from `port` at `at`: journaled, decoded, their records to the worker. The
     /// count of records they completed.
     pub fn bytes(&self, port: Port, at: Stamp, bytes: &[u8]) -> Result<u64, WorkerGone> {
+        self.bytes_counted(port, at, bytes).map(|(n, _)| n)
+    }
+
+    /// [`Self::bytes`], with what the port's decoder has dropped so far (one lock for both:
+    /// the sensor readers publish it after every read).
+    pub fn bytes_counted(
+        &self,
+        port: Port,
+        at: Stamp,
+        bytes: &[u8],
+    ) -> Result<(u64, DropCounts), WorkerGone> {
         let mut g = self.lock();
         let Inner { journal, jobs, dec } = &mut *g;
         // Journaled before it is decoded, and even when the worker is gone: nothing read is
@@ -92,7 +103,7 @@ impl Intake {
         if gone {
             Err(WorkerGone)
         } else {
-            Ok(n)
+            Ok((n, dec.drops(port)))
         }
     }
 

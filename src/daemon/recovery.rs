@@ -183,6 +183,15 @@ impl StreamDecoders {
         }
     }
 
+    /// The decoders of the ports `cfg` configures.
+    pub fn for_config(cfg: &crate::config::Config) -> Self {
+        Self::new(
+            cfg.ports.sonar_format,
+            cfg.ports.dvl_format,
+            cfg.link.system_id,
+        )
+    }
+
     /// One journaled read.
     pub fn bytes(&mut self, b: &BytesRecord, feed: &mut impl FnMut(Job)) {
         self.read(b.port, b.wall_us, &b.bytes, feed)

@@ -86,7 +86,7 @@ pub struct ReplayReport {
     pub speed_x: f64,
 }
 
-fn fail(what: impl std::fmt::Display) -> DaemonError {
+pub(super) fn fail(what: impl std::fmt::Display) -> DaemonError {
     DaemonError::Config(what.to_string())
 }
 
@@ -127,14 +127,6 @@ pub(super) fn new_worker(
         shared,
     )
     .map_err(fail)
-}
-
-fn decoders(cfg: &Config) -> StreamDecoders {
-    StreamDecoders::new(
-        cfg.ports.sonar_format,
-        cfg.ports.dvl_format,
-        cfg.link.system_id,
-    )
 }
 
 /// What the journal's events lane says beforehand: the runs' start records, the live
@@ -238,10 +230,10 @@ pub fn replay(
         speed_x: speed.unwrap_or(0.0),
         ..Default::default()
     };
-    let mut dec = decoders(&cfg);
+    let mut dec = StreamDecoders::for_config(&cfg);
     let mut tally = Tally::default();
     let mut memory = MemorySampler::default();
-    let (mut first_us, mut last_us) = (None::<u64>, 0u64);
+    let mut clock = ReplayClock::new(t0, speed);
     let (mut done, mut phase, mut gen, mut plans) = (0usize, Phase::WaitingAutopilot, 0u64, 0u32);
     let (mut run, mut decide_jobs) = (0usize, 0usize);
     let mut scan = EventScan::default();
@@ -249,19 +241,10 @@ pub fn replay(
         let rec = rec.map_err(jerr)?;
         report.records += 1;
         memory.sample(report.records);
-        let at = match &rec {
+        clock.reach(match &rec {
             Record::Bytes(b) => b.wall_us,
             Record::Event(e) => e.wall_us,
-        };
-        let t_first = *first_us.get_or_insert(at);
-        last_us = last_us.max(at);
-        if let Some(x) = speed.filter(|x| *x > 0.0) {
-            // Paced replay: the record is due when its receive time, scaled, has passed.
-            let due = Duration::from_secs_f64(at.saturating_sub(t_first) as f64 * 1e-6 / x);
-            if let Some(wait) = due.checked_sub(t0.elapsed()) {
-                std::thread::sleep(wait);
-            }
-        }
+        });
         let e = match rec {
             Record::Bytes(b) => {
                 dec.bytes(&b, &mut |job| warn(worker.handle(job)));
@@ -284,11 +267,11 @@ pub fn replay(
                     warn(worker.handle(job));
                 }
                 tally.add(&dec);
-                let mut again = decoders(run_cfg);
+                let mut again = StreamDecoders::for_config(run_cfg);
                 let before = reader.records().take(report.records as usize - 1);
                 feed_records(before, &mut again, &mut |job| warn(worker.handle(job)))
                     .map_err(jerr)?;
-                dec = decoders(run_cfg);
+                dec = StreamDecoders::for_config(run_cfg);
             }
             RECOVERED_EVENT => dec.restart(e.wall_us, &mut |job| warn(worker.handle(job))),
             JOB_EVENT if exact => {
@@ -360,11 +343,49 @@ pub fn replay(
     report.gps_fixes = tally.fixes;
     report.dropped_bytes = tally.dropped_bytes;
     report.dives_flown = done;
-    report.mission_s = first_us.map_or(0.0, |f| (last_us - f) as f64 * 1e-6);
+    report.mission_s = clock.mission_s();
     report.wall_s = t0.elapsed().as_secs_f64();
     memory.finish(&mut report);
     out_dir.write_json("replay.json", &report)?;
     Ok(report)
+}
+
+/// The recording's clock: the span of its stamps, and (paced) the wait until each is due.
+pub(super) struct ReplayClock {
+    t0: Instant,
+    speed: Option<f64>,
+    first_us: Option<u64>,
+    last_us: u64,
+}
+
+impl ReplayClock {
+    /// `speed`: `None` as fast as it goes, else this many times real time.
+    pub fn new(t0: Instant, speed: Option<f64>) -> Self {
+        ReplayClock {
+            t0,
+            speed: speed.filter(|x| *x > 0.0),
+            first_us: None,
+            last_us: 0,
+        }
+    }
+
+    /// A record stamped `at_us` is next: paced, wait until its time, scaled, has passed.
+    pub fn reach(&mut self, at_us: u64) {
+        let first = *self.first_us.get_or_insert(at_us);
+        self.last_us = self.last_us.max(at_us);
+        if let Some(x) = self.speed {
+            let due = Duration::from_secs_f64(at_us.saturating_sub(first) as f64 * 1e-6 / x);
+            if let Some(wait) = due.checked_sub(self.t0.elapsed()) {
+                std::thread::sleep(wait);
+            }
+        }
+    }
+
+    /// Seconds from the first stamp to the last.
+    pub fn mission_s(&self) -> f64 {
+        self.first_us
+            .map_or(0.0, |f| (self.last_us - f) as f64 * 1e-6)
+    }
 }
 
 pub(super) fn warn(replies: Vec<Reply>) {

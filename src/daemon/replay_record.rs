@@ -9,7 +9,7 @@
 use std::collections::{BTreeMap, VecDeque};
 use std::io::Read;
 use std::path::{Path, PathBuf};
-use std::time::{Duration, Instant};
+use std::time::Instant;
 
 use serde::{Deserialize, Serialize};
 
@@ -21,7 +21,9 @@ use crate::mission::machine::DecideRequest;
 use crate::plan::PlanFile;
 
 use super::recovery::StreamDecoders;
-use super::replay::{new_worker, take_replies, warn, MemorySampler, ReplayReport, Tally};
+use super::replay::{
+    fail, new_worker, take_replies, warn, MemorySampler, ReplayClock, ReplayReport, Tally,
+};
 use super::setup::DaemonError;
 use super::state_dir::StateDir;
 use super::worker::{Job, Worker};
@@ -45,10 +47,6 @@ pub struct RecordMeta {
     pub dive_ends_us: Vec<u64>,
     pub completed: bool,
     pub duration_s: f64,
-}
-
-fn fail(what: impl std::fmt::Display) -> DaemonError {
-    DaemonError::Config(what.to_string())
 }
 
 /// One recorded file, decoded a chunk at a time into worker jobs.
@@ -146,7 +144,9 @@ pub fn replay_record(
     };
     let mut memory = MemorySampler::default();
     let no_live = BTreeMap::new();
-    let (mut first_us, mut last_us) = (None::<u64>, 0u64);
+    let mut clock = ReplayClock::new(t0, speed);
+    // The latest record time: the receive time for a record without a time of its own.
+    let mut last_us = 0u64;
     loop {
         // The earlier of the two heads (sonar first on a tie, as it is read first).
         let mut next: Option<(usize, u64)> = None;
@@ -162,14 +162,8 @@ pub fn replay_record(
         while surfacing.next_end().is_some_and(|e| e < t) {
             surfacing.surface(&mut worker, &policy, &no_live, &out_dir, &mut report);
         }
-        let t_first = *first_us.get_or_insert(t);
+        clock.reach(t);
         last_us = last_us.max(t);
-        if let Some(x) = speed.filter(|x| *x > 0.0) {
-            let due = Duration::from_secs_f64(t.saturating_sub(t_first) as f64 * 1e-6 / x);
-            if let Some(wait) = due.checked_sub(t0.elapsed()) {
-                std::thread::sleep(wait);
-            }
-        }
         let job = sources[k].queue.pop_front().expect("a head");
         report.records += 1;
         memory.sample(report.records);
@@ -196,7 +190,7 @@ pub fn replay_record(
     report.dvl_records = tally.dvl_records;
     report.dropped_bytes = tally.dropped_bytes;
     report.dives_flown = surfacing.done;
-    report.mission_s = first_us.map_or(0.0, |f| (last_us - f) as f64 * 1e-6);
+    report.mission_s = clock.mission_s();
     report.wall_s = t0.elapsed().as_secs_f64();
     memory.finish(&mut report);
     out_dir.write_json("replay.json", &report)?;

@@ -102,12 +102,14 @@ pub async fn read_port(
                     st.bytes += n as u64;
                     // One stamp for the journal and the records: recovery and replay give
                     // them the same times.
-                    match intake.bytes(tag, Stamp::now(), &buf[..n]) {
-                        Ok(k) => st.records += k,
+                    match intake.bytes_counted(tag, Stamp::now(), &buf[..n]) {
+                        Ok((k, drops)) => {
+                            st.records += k;
+                            note_drops(&mut st, &drops);
+                        }
                         // The worker is gone: the daemon is ending.
                         Err(_) => break,
                     }
-                    note_drops(&mut st, &intake.drops(tag));
                     stats.send_replace(st.clone());
                 }
                 Err(e) => {

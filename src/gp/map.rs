@@ -220,11 +220,7 @@ impl DepthMap {
         let margin = mx.max(my);
         let mut accepted = 0;
         for p in points {
-            let ok = p.x.is_finite()
-                && p.y.is_finite()
-                && p.depth.is_finite()
-                && p.noise_var.is_none_or(|v| v.is_finite() && v > 0.0);
-            if !ok {
+            if !p.is_usable() {
                 self.dropped += 1;
                 continue;
             }

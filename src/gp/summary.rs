@@ -88,11 +88,7 @@ pub fn summarise(points: &[DepthPoint], bin: f64) -> Result<Summaries, GpError> 
     }
     let mut bins: BTreeMap<(i64, i64), Vec<&DepthPoint>> = BTreeMap::new();
     for p in points {
-        let ok = p.x.is_finite()
-            && p.y.is_finite()
-            && p.depth.is_finite()
-            && p.noise_var.is_none_or(|v| v.is_finite() && v > 0.0);
-        if !ok {
+        if !p.is_usable() {
             return Err(GpError::NonFinite("depth point"));
         }
         let key = ((p.x / bin).floor() as i64, (p.y / bin).floor() as i64);

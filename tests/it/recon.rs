@@ -483,8 +483,9 @@ fn recon_dead_reckons_from_a_water_linked_log() {
     assert!(pts.len() > 50_000, "{stdout}");
 }
 
-/// Analysis (run by hand): the Iver2 far range, depth − nadir by band, under config variants
-/// that switch off one suspect at a time (issue 12's leads).
+/// Analysis (run by hand: slow, and its assertions state findings, not targets): the Iver2 far
+/// range, depth − nadir by band, under config variants that switch off one suspect at a time
+/// (issue 12's leads).
 #[test]
 #[ignore]
 fn iver2_far_range_variants() {
@@ -544,6 +545,8 @@ fn iver2_far_range_variants() {
             },
         ),
     ];
+    // The 20–30 m median of each variant.
+    let mut far = std::collections::BTreeMap::new();
     for (name, cfg) in variants {
         let mut r = Reconstructor::new(cfg, frame);
         let mut pts = Vec::new();
@@ -582,5 +585,21 @@ fn iver2_far_range_variants() {
             "iver2 {name:<18} median depth − nadir by band: {}",
             med.join(" / ")
         );
+        far.insert(
+            name,
+            bands[4]
+                .get(bands[4].len() / 2)
+                .copied()
+                .unwrap_or(f64::NAN),
+        );
     }
+    // The findings it is run for (issue 12's note; measured −1.94 by default, −0.95 without
+    // the depression feedback, −1.10 with a pattern per side, −0.49 with both, −2.65 without
+    // the albedo high-pass): the feedback and the shared pattern each cause part of the far
+    // range's shallowness; the high-pass does not.
+    let d = far["default"].abs();
+    assert!(far["feedback 0"].abs() < 0.7 * d, "{far:?}");
+    assert!(far["per-side pattern"].abs() < 0.7 * d, "{far:?}");
+    assert!(far["fb 0 + per side"].abs() < 0.5 * d, "{far:?}");
+    assert!(far["albedo_highpass 0"].abs() > d, "{far:?}");
 }

@@ -446,7 +446,10 @@ fn terrain_diag() {
         ..Flight::default()
     };
     let res = sweep(&names, &[1, 2, 3], flight, &cfg);
+    // Per bed: the error's regression slope on the departure from nadir depth, per band.
+    let mut slopes: Vec<(&str, Vec<f64>)> = Vec::new();
     for (name, pooled, per) in &res {
+        slopes.push((name.as_str(), Vec::new()));
         eprintln!("{}", row(name, pooled));
         for (k, e) in per.iter().enumerate() {
             eprintln!("{}", row(&format!("  seed {}", k + 1), e));
@@ -504,6 +507,11 @@ fn terrain_diag() {
             let q = |v: &[f64], f: f64| v[((v.len() - 1) as f64 * f) as usize];
             let cov = sxy / n - sd / n * se / n;
             let var = sxx / n - (sd / n).powi(2);
+            slopes
+                .last_mut()
+                .expect("pushed above")
+                .1
+                .push(cov / var.max(1e-12));
             eprintln!(
                 "  band {b}: |e|/σ p50 {:.2} p90 {:.2} p95 {:.2}; σ p50 {:.2}; dep rms {:.2}, err~dep slope {:+.2}",
                 q(&z, 0.5),
@@ -514,5 +522,22 @@ fn terrain_diag() {
                 cov / var.max(1e-12)
             );
         }
+    }
+    // The finding it is run for (issue 12's note): on textured and rough beds the far-range
+    // error is most of the point's departure from the nadir depth (the depression model
+    // error, measured slopes 0.65–1.02 at 20–30 m), where near the track it is not (|slope|
+    // ≤ 0.1).
+    for (name, s) in &slopes {
+        if !["fractal", "channels", "terraces", "mixed"]
+            .iter()
+            .any(|k| name.starts_with(k))
+        {
+            continue;
+        }
+        let (near, far) = (s[0], s[s.len() - 1]);
+        assert!(
+            near.abs() < 0.2 && far > 0.5,
+            "{name}: err~dep slopes {s:?}"
+        );
     }
 }
