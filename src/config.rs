@@ -57,7 +57,27 @@ impl Config {
         self.policy.validate()?;
         self.ports.validate()?;
         self.journal.validate()?;
+        let reach = self.recon.max_ground_range;
+        if reach > 0.0 && reach < self.plan.swath_max {
+            return Err(format!(
+                "recon.max_ground_range = {reach} m is shorter than plan.swath_max = {} m: the \
+                 planner would count on cells the reconstruction yields no points for; set it to \
+                 0 (= plan.swath_max) or at least plan.swath_max",
+                self.plan.swath_max
+            ));
+        }
         Ok(())
+    }
+
+    /// The reconstruction settings as used: `recon.max_ground_range = 0` means as far as the
+    /// planner assumes the sonar sees (`plan.swath_max`), so the planner never counts on
+    /// cells the points do not reach and the map is not fed the far range beyond them.
+    pub fn recon_resolved(&self) -> crate::sonar::ReconConfig {
+        let mut r = self.recon.clone();
+        if r.max_ground_range <= 0.0 {
+            r.max_ground_range = self.plan.swath_max;
+        }
+        r
     }
 }
 
@@ -73,6 +93,24 @@ mod tests {
             cfg,
             Config::default(),
             "config/bathyplan.toml must document the defaults"
+        );
+    }
+
+    #[test]
+    fn the_reconstruction_reaches_as_far_as_the_planner_assumes() {
+        let cfg = Config::default();
+        assert_eq!(cfg.recon.max_ground_range, 0.0);
+        assert_eq!(cfg.recon_resolved().max_ground_range, cfg.plan.swath_max);
+        let text = "[plan]\nswath_max = 25.0\n[recon]\nmax_ground_range = 30.0\n";
+        let cfg = Config::parse(text, Path::new("c.toml")).unwrap();
+        assert_eq!(cfg.recon_resolved().max_ground_range, 30.0);
+        let text = "[plan]\nswath_max = 25.0\n[recon]\nmax_ground_range = 15.0\n";
+        let e = Config::parse(text, Path::new("c.toml"))
+            .unwrap_err()
+            .to_string();
+        assert!(
+            e.contains("recon.max_ground_range") && e.contains("plan.swath_max"),
+            "{e}"
         );
     }
 

@@ -129,7 +129,7 @@ fn report_input(
 }
 
 pub fn run(args: Args, cfg: &Config) -> anyhow::Result<()> {
-    let rc = &cfg.recon;
+    let rc = &cfg.recon_resolved();
     let fmt = sonar_format_of(&args.sonar, args.sonar_format)?;
     let sonar = decode_sonar(&args.sonar, fmt)?;
     report_input(

@@ -144,7 +144,7 @@ impl WorkerSetup {
             grid,
             map: cfg.map.clone(),
             plan: cfg.plan.clone(),
-            recon: cfg.recon.clone(),
+            recon: cfg.recon_resolved(),
             policy: cfg.policy.clone(),
             prior: Hyper::new(
                 m.prior_signal_std,

@@ -21,8 +21,8 @@ pub struct ReconConfig {
     /// Decimated samples averaged (centred window) before the shading is inverted; against
     /// speckle, whose noise would otherwise bias slopes (the inversion is convex).
     pub smooth_samples: usize,
-    /// Points farther than this horizontal range from the track are not output, m
-    /// (0 = the whole swath).
+    /// Points farther than this horizontal range from the track are not output, m (0 = the
+    /// whole swath here; `Config::recon_resolved` makes 0 the planner's `swath_max`).
     pub max_ground_range: f64,
     /// Samples nearer than this slant range are transmit ringing, never bed, m.
     pub blanking_range: f64,

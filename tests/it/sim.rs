@@ -212,12 +212,19 @@ impl SwathErrors {
 
 /// `bathyplan recon` on `DIR/sonar.81s` and `DIR/dvl.pd0`; nothing may be dropped.
 pub fn recon(rec: &Path, out: &Path) {
-    let o = run(&[
+    recon_with(rec, out, &[]);
+}
+
+/// `recon` with extra arguments (such as `--config`).
+pub fn recon_with(rec: &Path, out: &Path, extra: &[&str]) {
+    let (sonar, dvl) = (rec.join("sonar.81s"), rec.join("dvl.pd0"));
+    let mut args = extra.to_vec();
+    args.extend([
         "recon",
         "--sonar",
-        rec.join("sonar.81s").to_str().unwrap(),
+        sonar.to_str().unwrap(),
         "--dvl",
-        rec.join("dvl.pd0").to_str().unwrap(),
+        dvl.to_str().unwrap(),
         "--dvl-format",
         "pd0",
         "--origin",
@@ -225,6 +232,7 @@ pub fn recon(rec: &Path, out: &Path) {
         "--out",
         out.to_str().unwrap(),
     ]);
+    let o = run(&args);
     assert!(
         o.status.success(),
         "recon failed: {}{}",
@@ -239,6 +247,9 @@ pub fn recon(rec: &Path, out: &Path) {
 fn recon_of_a_recorded_dive_over_a_rough_bed_stays_near_the_truth() {
     let tmp = tempfile::tempdir().unwrap();
     let mut report = String::new();
+    // The whole swath is measured, not only the default reach (`plan.swath_max`).
+    let whole = tmp.path().join("whole-swath.toml");
+    std::fs::write(&whole, "[recon]\nmax_ground_range = 1000.0\n").unwrap();
     // The paper site along its length (across its diagonal ridge, past its valley); the
     // straight ridge from 10 m beside it, so its relief is across track.
     // Bounds: (within 10 m of the track, 10-20 m, whole swath) RMSE, m; and the least share
@@ -284,8 +295,29 @@ fn recon_of_a_recorded_dive_over_a_rough_bed_stays_near_the_truth() {
             plan.to_str().unwrap(),
         ]);
         assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
-        recon(&rec, &out);
+        recon_with(&rec, &out, &["--config", whole.to_str().unwrap()]);
         let e = SwathErrors::compute(&out, &bed, &rec.join("trajectory.csv"));
+        if name == "paper-site" {
+            // By default the points reach as far as the planner assumes (swath_max 20 m), and
+            // they are the whole swath's points within it.
+            let near_out = tmp.path().join("default-reach.csv");
+            recon(&rec, &near_out);
+            let d = SwathErrors::compute(&near_out, &bed, &rec.join("trajectory.csv"));
+            let reach = d.dist.iter().cloned().fold(0.0, f64::max);
+            let within = e.dist.iter().filter(|&&x| x <= 20.0).count();
+            // Distances are to the true track, so a point's navigation error adds up to ~1 m
+            // (measured reach 21.0 m).
+            let beyond = e.dist.iter().filter(|&&x| x > 22.0).count();
+            assert!(
+                reach <= 21.5 && beyond > 1000,
+                "reach {reach:.2} m, {beyond} beyond"
+            );
+            assert!(
+                d.dist.len().abs_diff(within) * 100 <= within,
+                "{} default points against {within} of the whole swath within 20 m",
+                d.dist.len()
+            );
+        }
         let (near, near_base, n_near) = e.rmse(0.0, 10.0);
         let (mid, mid_base, _) = e.rmse(10.0, 20.0);
         let (all, all_base, n_all) = e.rmse(0.0, 30.0);
