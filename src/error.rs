@@ -5,11 +5,11 @@ use std::path::{Path, PathBuf};
 /// An error reading or writing one of the project's text formats (CSV, ASC, JSON, TOML).
 #[derive(Debug, thiserror::Error)]
 pub enum InputError {
-    #[error("{path}: {source}")]
+    #[error("{path}: {cause}")]
     Io {
         path: PathBuf,
-        #[source]
-        source: std::io::Error,
+        // The message says the cause; not also a `source()`, or `{:#}` prints it twice.
+        cause: std::io::Error,
     },
     #[error("{path}:{line}: {msg}")]
     Parse {
@@ -25,7 +25,7 @@ impl InputError {
     pub fn io(path: &Path, source: std::io::Error) -> Self {
         InputError::Io {
             path: path.to_path_buf(),
-            source,
+            cause: source,
         }
     }
     pub fn parse(path: &Path, line: usize, msg: impl Into<String>) -> Self {
@@ -56,4 +56,21 @@ pub fn parse_finite(field: &str, column: &str) -> Result<f64, String> {
         ));
     }
     Ok(v)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Regression: the CLI prints `{:#}` (the error and its sources), and an I/O error used to
+    /// be both in the message and the source: "x: No such file…: No such file…".
+    #[test]
+    fn an_io_error_names_its_cause_once() {
+        let e = InputError::io(
+            Path::new("/no/such.csv"),
+            std::io::Error::new(std::io::ErrorKind::NotFound, "No such file"),
+        );
+        let line = format!("{:#}", anyhow::Error::from(e));
+        assert_eq!(line, "/no/such.csv: No such file");
+    }
 }

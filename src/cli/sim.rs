@@ -107,12 +107,12 @@ fn record(
     bed: crate::lakebed::Lakebed,
     bed_grid: &AscGrid,
     dir: &std::path::Path,
-    plan: &std::path::Path,
+    plan_path: &std::path::Path,
     duration: Option<f64>,
 ) -> anyhow::Result<()> {
-    let plan = PlanFile::read(plan)?;
+    let plan = PlanFile::read(plan_path)?;
     if plan.dives.is_empty() {
-        anyhow::bail!("{}: the plan has no dives to fly", dir.display());
+        anyhow::bail!("{}: the plan has no dives to fly", plan_path.display());
     }
     let dvl_name = match s.dvl.format {
         DvlFormat::Pd0 => "dvl.pd0",

@@ -229,11 +229,11 @@ pub struct RecoveryReport {
 /// Errors of the journal; each names the path where there is one.
 #[derive(Debug, thiserror::Error)]
 pub enum JournalError {
-    #[error("journal {path}: {source}")]
+    #[error("journal {path}: {cause}")]
     Io {
         path: PathBuf,
-        #[source]
-        source: std::io::Error,
+        // The message says the cause; not also a `source()`, or `{:#}` prints it twice.
+        cause: std::io::Error,
     },
     #[error("journal {path}: in use by another process (lock held)")]
     Locked { path: PathBuf },
@@ -253,7 +253,7 @@ impl JournalError {
     fn io(path: impl Into<PathBuf>, source: std::io::Error) -> Self {
         JournalError::Io {
             path: path.into(),
-            source,
+            cause: source,
         }
     }
 }

@@ -638,3 +638,13 @@ fn the_handle_can_go_to_every_task_and_thread() {
         assert_eq!(seq, (0..500).collect::<Vec<_>>(), "{port:?}");
     }
 }
+
+#[test]
+fn an_io_error_names_its_cause_once() {
+    let e = JournalError::io(
+        "/state/journal.db",
+        std::io::Error::new(std::io::ErrorKind::PermissionDenied, "Permission denied"),
+    );
+    let line = format!("{:#}", anyhow::Error::from(e));
+    assert_eq!(line, "journal /state/journal.db: Permission denied");
+}

@@ -101,6 +101,15 @@ fn bad_scenarios_name_the_key() {
     let out = run(&a.iter().map(String::as_str).collect::<Vec<_>>());
     let err = String::from_utf8_lossy(&out.stderr);
     assert!(err.contains("missing.asc"), "{err}");
+    // Regression: an empty plan's error named the record directory, not the plan.
+    std::fs::write(&plan, "{\"dives\":[]}").unwrap();
+    std::fs::write(&sc, "").unwrap();
+    let out = run(&a.iter().map(String::as_str).collect::<Vec<_>>());
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        err.contains(&format!("{}: the plan has no dives", plan.display())),
+        "{err}"
+    );
 }
 
 #[test]
