@@ -163,6 +163,35 @@ pub trait Decoder {
     }
 }
 
+/// Stream `src` through `dec` in 64 KiB chunks, handing every record to `sink`, then finish
+/// the decoder, also when reading stopped at an error, so every record before it is kept.
+/// Returns the read error that stopped it, if one did; a sink error returns at once.
+pub fn decode_stream<D: Decoder>(
+    mut src: impl std::io::Read,
+    dec: &mut D,
+    mut sink: impl FnMut(D::Record) -> std::io::Result<()>,
+) -> std::io::Result<Option<std::io::Error>> {
+    let mut buf = vec![0u8; 1 << 16];
+    let read_error = loop {
+        match src.read(&mut buf) {
+            Ok(0) => break None,
+            Ok(n) => {
+                dec.push(&buf[..n]);
+                while let Some(r) = dec.next_record() {
+                    sink(r)?;
+                }
+            }
+            Err(e) if e.kind() == std::io::ErrorKind::Interrupted => continue,
+            Err(e) => break Some(e),
+        }
+    };
+    dec.finish();
+    while let Some(r) = dec.next_record() {
+        sink(r)?;
+    }
+    Ok(read_error)
+}
+
 /// A boxed decoder decodes like the one inside (format chosen at run time).
 impl<D: Decoder + ?Sized> Decoder for Box<D> {
     type Record = D::Record;
@@ -456,6 +485,42 @@ mod tests {
         );
         assert_eq!(c.total_bytes() as usize + 5 + 4, input.len());
         assert_eq!(d.buffered(), 0);
+    }
+
+    /// Reads its bytes in 3-byte pieces, then fails.
+    struct FailingReader(Vec<u8>, usize);
+    impl std::io::Read for FailingReader {
+        fn read(&mut self, out: &mut [u8]) -> std::io::Result<usize> {
+            if self.1 >= self.0.len() {
+                return Err(std::io::Error::other("disk gone"));
+            }
+            let n = 3.min(self.0.len() - self.1).min(out.len());
+            out[..n].copy_from_slice(&self.0[self.1..self.1 + n]);
+            self.1 += n;
+            Ok(n)
+        }
+    }
+
+    #[test]
+    fn a_stream_that_fails_keeps_its_records_and_counts_the_cut_tail() {
+        let mut input = vec![0xAA, 2, 5, 6, 11, 0xAA, 1, 7, 7];
+        input.extend([0xAA, 5, 1]); // cut by the failure
+        let mut d = Framed::new(Toy);
+        let mut got = Vec::new();
+        let err = decode_stream(FailingReader(input, 0), &mut d, |r| {
+            got.push(r);
+            Ok(())
+        })
+        .unwrap();
+        assert_eq!(err.map(|e| e.to_string()).as_deref(), Some("disk gone"));
+        assert_eq!(got, vec![vec![5, 6], vec![7]]);
+        assert_eq!(d.drops().bytes(DropReason::Truncated), 3);
+        // A sink error stops at once.
+        let mut d = Framed::new(Toy);
+        let r = decode_stream(&[0xAA, 1, 7, 7, 0xAA, 1, 7, 7][..], &mut d, |_| {
+            Err(std::io::Error::other("full"))
+        });
+        assert_eq!(r.unwrap_err().to_string(), "full");
     }
 
     #[test]

@@ -2,7 +2,7 @@
 //! the field engineer's first look at a log.
 
 use std::fs::File;
-use std::io::{BufWriter, Read, Write};
+use std::io::{BufWriter, Write};
 use std::path::{Path, PathBuf};
 
 use anyhow::Context;
@@ -68,31 +68,18 @@ pub struct Args {
 }
 
 /// Read `path` in chunks through `dec`, handing each record to `sink`; returns the decoder.
-/// Bytes are streamed, never loaded whole.
+/// Bytes are streamed, never loaded whole; a read error is an error (after the records before
+/// it went to `sink`).
 pub fn decode_file<D: Decoder>(
     path: &Path,
     mut dec: D,
-    mut sink: impl FnMut(D::Record) -> std::io::Result<()>,
+    sink: impl FnMut(D::Record) -> std::io::Result<()>,
 ) -> Result<D, InputError> {
-    let mut f = File::open(path).map_err(|e| InputError::io(path, e))?;
-    let mut buf = vec![0u8; 64 * 1024];
-    loop {
-        let n = match f.read(&mut buf) {
-            Ok(0) => break,
-            Ok(n) => n,
-            Err(e) if e.kind() == std::io::ErrorKind::Interrupted => continue,
-            Err(e) => return Err(InputError::io(path, e)),
-        };
-        dec.push(&buf[..n]);
-        while let Some(r) = dec.next_record() {
-            sink(r).map_err(|e| InputError::io(path, e))?;
-        }
+    let f = File::open(path).map_err(|e| InputError::io(path, e))?;
+    match crate::stream::decode_stream(f, &mut dec, sink) {
+        Ok(None) => Ok(dec),
+        Ok(Some(e)) | Err(e) => Err(InputError::io(path, e)),
     }
-    dec.finish();
-    while let Some(r) = dec.next_record() {
-        sink(r).map_err(|e| InputError::io(path, e))?;
-    }
-    Ok(dec)
 }
 
 fn opt(v: Option<f64>) -> String {

@@ -1,6 +1,5 @@
 //! `bathyplan recon`: sidescan (+ DVL) logs → georeferenced depth points CSV, with a summary.
 
-use std::io::Read;
 use std::path::{Path, PathBuf};
 
 use anyhow::{bail, Context};
@@ -48,30 +47,12 @@ struct Decoded<R> {
 
 /// Stream a file through a decoder in 64 KiB chunks; a read error keeps what came before.
 fn decode_file<D: Decoder>(path: &Path, mut dec: D) -> anyhow::Result<Decoded<D::Record>> {
-    let mut f = std::fs::File::open(path).with_context(|| format!("{}", path.display()))?;
-    let mut buf = vec![0u8; 1 << 16];
+    let f = std::fs::File::open(path).with_context(|| format!("{}", path.display()))?;
     let mut records = Vec::new();
-    let mut read_error = None;
-    loop {
-        match f.read(&mut buf) {
-            Ok(0) => break,
-            Ok(n) => {
-                dec.push(&buf[..n]);
-                while let Some(r) = dec.next_record() {
-                    records.push(r);
-                }
-            }
-            Err(e) if e.kind() == std::io::ErrorKind::Interrupted => continue,
-            Err(e) => {
-                read_error = Some(e);
-                break;
-            }
-        }
-    }
-    dec.finish();
-    while let Some(r) = dec.next_record() {
+    let read_error = crate::stream::decode_stream(f, &mut dec, |r| {
         records.push(r);
-    }
+        Ok(())
+    })?;
     Ok(Decoded {
         records,
         drops: dec.drops().clone(),

@@ -114,10 +114,7 @@ pub struct Stamp {
 impl Stamp {
     /// Both clocks now (the shell's clock; replay passes its own stamps).
     pub fn now() -> Stamp {
-        let wall_us = std::time::SystemTime::now()
-            .duration_since(std::time::UNIX_EPOCH)
-            .map(|d| d.as_micros() as u64)
-            .unwrap_or(0);
+        let wall_us = crate::link::machine::unix_now_us();
         let mut ts = libc::timespec {
             tv_sec: 0,
             tv_nsec: 0,

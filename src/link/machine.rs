@@ -18,6 +18,14 @@ pub fn micros(d: std::time::Duration) -> Micros {
     d.as_micros().min(u64::MAX as u128) as u64
 }
 
+/// The wall clock now, µs since the Unix epoch (0 if the clock is before it).
+pub fn unix_now_us() -> Micros {
+    std::time::SystemTime::now()
+        .duration_since(std::time::UNIX_EPOCH)
+        .map(micros)
+        .unwrap_or(0)
+}
+
 /// An input to a machine.
 #[derive(Debug, Clone, Copy)]
 pub enum Input<'a> {

@@ -353,13 +353,6 @@ impl Core<'_> {
     }
 }
 
-fn unix_us() -> Micros {
-    std::time::SystemTime::now()
-        .duration_since(std::time::UNIX_EPOCH)
-        .map(micros)
-        .unwrap_or(0)
-}
-
 async fn send_all(io: &mut LinkIo, msgs: &mut Vec<MavMessage>, stats: &mut SessionStats) {
     for m in msgs.drain(..) {
         match io.send(&m).await {
@@ -389,7 +382,7 @@ pub async fn run_session(
 ) -> (LinkIo, SessionStats) {
     tokio::pin!(shutdown);
     let t0 = Instant::now();
-    let anchor = unix_us();
+    let anchor = super::machine::unix_now_us();
     let now = || anchor + micros(t0.elapsed());
     let at = |w: Micros| t0 + Duration::from_micros(w.saturating_sub(anchor));
     let mut core = Core {

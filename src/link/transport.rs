@@ -242,7 +242,7 @@ impl LinkIo {
         let Some(conn) = self.conn.as_mut() else {
             return Err(io::ErrorKind::NotConnected.into());
         };
-        self.enc.set_time_us(unix_us());
+        self.enc.set_time_us(super::machine::unix_now_us());
         let bytes = self.enc.encode(msg);
         let r = write_all(conn, &bytes).await;
         if let Err(e) = &r {
@@ -276,13 +276,6 @@ impl LinkIo {
             }
         }
     }
-}
-
-fn unix_us() -> u64 {
-    std::time::SystemTime::now()
-        .duration_since(std::time::UNIX_EPOCH)
-        .map(|d| d.as_micros() as u64)
-        .unwrap_or(0)
 }
 
 async fn open(addr: &Address) -> io::Result<Conn> {
