@@ -3,7 +3,7 @@
 
 use criterion::{criterion_group, criterion_main, BatchSize, Criterion, Throughput};
 
-use bathyplan::link::codec::{Decoder, Encoder};
+use bathyplan::link::codec::{Encoder, FrameDecoder};
 use bathyplan::link::dialect::*;
 
 fn item(seq: u16) -> MavMessage {
@@ -45,7 +45,7 @@ fn bench(c: &mut Criterion) {
         g.throughput(Throughput::Bytes(s.len() as u64));
         g.bench_function(name, |b| {
             b.iter_batched(
-                Decoder::new,
+                FrameDecoder::new,
                 |mut d| {
                     let mut n = 0;
                     for chunk in s.chunks(64) {

@@ -11,7 +11,7 @@ use serde::Serialize;
 use crate::formats::{DvlFormat, SonarFormat};
 use crate::gp::Hyper;
 use crate::journal::{self, BytesRecord, EventRecord, JournalError, Port, Record};
-use crate::link::codec::Decoder as FrameDecoder;
+use crate::link::codec::FrameDecoder;
 use crate::link::machine::Input;
 use crate::link::monitor::{Monitor, MonitorEvent};
 use crate::mission::Saved;

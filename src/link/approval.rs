@@ -173,7 +173,7 @@ impl Approval {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::link::codec::{Decoder, Encoder};
+    use crate::link::codec::{Encoder, FrameDecoder};
     use crate::plan::Dive;
 
     fn decision(plan_id: u32, d: BathyplanPlanDecision) -> MavMessage {
@@ -197,7 +197,7 @@ mod tests {
         assert!(d.variance_before.is_nan());
         assert_eq!(d.summary.to_str().unwrap(), "plan 7: 1 dives, 50 m");
         // Our messages survive the wire (ids ≥ 256 need MAVLink 2).
-        let mut dec = Decoder::new();
+        let mut dec = FrameDecoder::new();
         dec.push(&Encoder::new(1, 191).encode(&p));
         // (Debug text: the NaN field makes `==` false by design.)
         assert_eq!(

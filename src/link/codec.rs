@@ -1,6 +1,6 @@
 //! Sans-IO MAVLink frame codec over the generated dialect: push bytes, pull [`Frame`]s.
 //!
-//! The [`Decoder`] owns its buffer and never blocks. It resynchronises on the start byte
+//! The [`FrameDecoder`] owns its buffer and never blocks. It resynchronises on the start byte
 //! (0xFD for v2, 0xFE for v1), checks the CRC with the message's CRC extra, the incompatible
 //! flags and (when a key is set) the MAVLink 2 signature, and counts every drop by reason.
 //! When a candidate frame fails, only its start byte is discarded, so a valid frame hidden
@@ -43,7 +43,7 @@ impl Frame {
 
 /// What the decoder dropped, by reason.
 #[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
-pub struct DropCounts {
+pub struct LinkDrops {
     /// Bytes between frames that started no frame (noise, partial frames).
     pub garbage_bytes: u64,
     /// Frames whose checksum did not match (corruption or a foreign dialect's CRC extra).
@@ -64,7 +64,7 @@ pub struct DropCounts {
     pub v1_rejected: u64,
 }
 
-impl DropCounts {
+impl LinkDrops {
     /// Dropped frames (not bytes) of every reason.
     pub fn frames(&self) -> u64 {
         self.bad_crc
@@ -119,7 +119,7 @@ pub fn signing_timestamp(unix_us: u64) -> u64 {
     unix_us.saturating_sub(EPOCH_2015_US) / 10
 }
 
-/// Decoder options.
+/// Options of a [`FrameDecoder`].
 #[derive(Debug, Clone, Default)]
 pub struct DecoderOptions {
     /// Verify signatures of signed frames with this key.
@@ -132,13 +132,13 @@ pub struct DecoderOptions {
 
 /// The sans-IO frame decoder.
 #[derive(Debug, Default)]
-pub struct Decoder {
+pub struct FrameDecoder {
     buf: Vec<u8>,
     start: usize,
     /// Bytes ahead that belong to a rejected candidate frame: not counted again as garbage.
     shadow: usize,
     opts: DecoderOptions,
-    drops: DropCounts,
+    drops: LinkDrops,
     frames: u64,
     v1_frames: u64,
     /// Last signature timestamp per (link id, system, component): replays are rejected.
@@ -153,13 +153,13 @@ enum Step {
     Again,
 }
 
-impl Decoder {
+impl FrameDecoder {
     pub fn new() -> Self {
         Self::default()
     }
 
     pub fn with_options(opts: DecoderOptions) -> Self {
-        Decoder {
+        FrameDecoder {
             opts,
             ..Self::default()
         }
@@ -186,7 +186,7 @@ impl Decoder {
         }
     }
 
-    pub fn drops(&self) -> &DropCounts {
+    pub fn drops(&self) -> &LinkDrops {
         &self.drops
     }
 

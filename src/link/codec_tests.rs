@@ -33,7 +33,7 @@ fn heartbeat() -> MavMessage {
     })
 }
 
-fn decode_all(bytes: &[u8], chunk: usize, dec: &mut Decoder) -> Vec<Frame> {
+fn decode_all(bytes: &[u8], chunk: usize, dec: &mut FrameDecoder) -> Vec<Frame> {
     let mut out = vec![];
     for c in bytes.chunks(chunk.max(1)) {
         dec.push(c);
@@ -46,7 +46,7 @@ fn decode_all(bytes: &[u8], chunk: usize, dec: &mut Decoder) -> Vec<Frame> {
 
 #[test]
 fn decodes_pymavlink_frames_and_encodes_the_same_bytes() {
-    let mut dec = Decoder::new();
+    let mut dec = FrameDecoder::new();
     let frames = decode_all(&hex(PY_HEARTBEAT), 1000, &mut dec);
     assert_eq!(frames.len(), 1);
     assert_eq!(frames[0].message, heartbeat());
@@ -75,7 +75,7 @@ fn decodes_pymavlink_frames_and_encodes_the_same_bytes() {
     let mut ours = enc.encode(&frames[0].message);
     ours[4] = 0;
     assert_eq!(ours, hex(PY_ITEM));
-    assert_eq!(dec.drops(), &DropCounts::default());
+    assert_eq!(dec.drops(), &LinkDrops::default());
 }
 
 #[test]
@@ -95,11 +95,11 @@ fn every_chunk_size_gives_the_same_frames() {
         );
     }
     for chunk in 1..=stream.len() {
-        let mut dec = Decoder::new();
+        let mut dec = FrameDecoder::new();
         let frames = decode_all(&stream, chunk, &mut dec);
         assert_eq!(frames.len(), 10, "chunk {chunk}");
         assert_eq!(dec.buffered(), 0);
-        assert_eq!(dec.drops(), &DropCounts::default());
+        assert_eq!(dec.drops(), &LinkDrops::default());
         let seqs: Vec<u8> = frames.iter().map(|f| f.header.sequence).collect();
         assert_eq!(seqs, (0..10).collect::<Vec<u8>>());
     }
@@ -113,7 +113,7 @@ fn garbage_and_broken_crc_are_counted_and_skipped() {
     let mut s = b"noise".to_vec();
     s.extend_from_slice(&bad);
     s.extend_from_slice(&good);
-    let mut dec = Decoder::new();
+    let mut dec = FrameDecoder::new();
     let frames = decode_all(&s, 3, &mut dec);
     assert_eq!(frames.len(), 1);
     assert_eq!(dec.drops().bad_crc, 1);
@@ -128,7 +128,7 @@ fn a_corrupted_length_byte_does_not_swallow_the_frames_behind_it() {
     // decodes at once on a quiet line (no waiting for 200 bytes that never come).
     let mut bad = good.clone();
     bad[1] = 200;
-    let mut dec = Decoder::new();
+    let mut dec = FrameDecoder::new();
     let mut s = bad.clone();
     s.extend_from_slice(&good);
     assert_eq!(decode_all(&s, 7, &mut dec).len(), 1);
@@ -143,7 +143,7 @@ fn a_corrupted_length_byte_does_not_swallow_the_frames_behind_it() {
     for _ in 0..3 {
         s.extend_from_slice(&good);
     }
-    let mut dec = Decoder::new();
+    let mut dec = FrameDecoder::new();
     let frames = decode_all(&s, 7, &mut dec);
     assert_eq!(frames.len(), 3, "every good frame behind the broken one");
     assert_eq!(dec.drops().bad_crc, 1);
@@ -151,13 +151,13 @@ fn a_corrupted_length_byte_does_not_swallow_the_frames_behind_it() {
 
 #[test]
 fn mavlink1_frames_are_decoded_or_rejected_by_option() {
-    let mut dec = Decoder::new();
+    let mut dec = FrameDecoder::new();
     let frames = decode_all(&hex(PY_V1), 2, &mut dec);
     assert_eq!(frames.len(), 1);
     assert_eq!(frames[0].version, MavlinkVersion::V1);
     assert_eq!(frames[0].message, heartbeat());
     assert_eq!(dec.v1_frames(), 1);
-    let mut dec = Decoder::with_options(DecoderOptions {
+    let mut dec = FrameDecoder::with_options(DecoderOptions {
         reject_v1: true,
         ..Default::default()
     });
@@ -173,7 +173,7 @@ fn unknown_messages_and_flags_are_counted() {
     flags[2] = 0x02;
     s.extend_from_slice(&flags);
     s.extend_from_slice(&hex(PY_HEARTBEAT));
-    let mut dec = Decoder::new();
+    let mut dec = FrameDecoder::new();
     assert_eq!(decode_all(&s, 1, &mut dec).len(), 1);
     assert_eq!(dec.drops().unknown_message, 1);
     assert_eq!(dec.drops().unsupported_flags, 1);
@@ -192,7 +192,7 @@ fn signatures_match_pymavlink_and_are_enforced() {
         require_signed: true,
         reject_v1: false,
     };
-    let mut dec = Decoder::with_options(opts.clone());
+    let mut dec = FrameDecoder::with_options(opts.clone());
     let f = decode_all(&hex(PY_SIGNED), 5, &mut dec);
     assert!(f.len() == 1 && f[0].signed);
     // Replayed: same timestamp again.
@@ -202,14 +202,14 @@ fn signatures_match_pymavlink_and_are_enforced() {
     assert!(decode_all(&hex(PY_HEARTBEAT), 5, &mut dec).is_empty());
     assert_eq!(dec.drops().unsigned, 1);
     // Wrong key.
-    let mut other = Decoder::with_options(DecoderOptions {
+    let mut other = FrameDecoder::with_options(DecoderOptions {
         key: Some(SigningKey([9; 32])),
         ..opts
     });
     assert!(decode_all(&hex(PY_SIGNED), 5, &mut other).is_empty());
     assert_eq!(other.drops().bad_signature, 1);
     // Without a key a signed frame is accepted as it is.
-    let mut plain = Decoder::new();
+    let mut plain = FrameDecoder::new();
     assert_eq!(decode_all(&hex(PY_SIGNED), 5, &mut plain).len(), 1);
 }
 
@@ -281,7 +281,7 @@ proptest! {
         }
         // A quiet line after the last frame: enough bytes to complete any bogus candidate.
         stream.extend_from_slice(&[0u8; 300]);
-        let mut dec = Decoder::new();
+        let mut dec = FrameDecoder::new();
         let got: Vec<u16> = decode_all(&stream, chunk, &mut dec)
             .into_iter()
             .filter(|f| f.system_id() == 1)
@@ -301,7 +301,7 @@ proptest! {
     ) {
         let mut s = bytes.clone();
         s.extend_from_slice(&[0u8; 300]);
-        let mut dec = Decoder::new();
+        let mut dec = FrameDecoder::new();
         decode_all(&s, chunk, &mut dec);
         prop_assert_eq!(dec.buffered(), 0);
         // Bytes inside a rejected candidate count once, as that frame; the rest of the

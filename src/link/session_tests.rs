@@ -2,7 +2,7 @@
 //! writes its frames up front (or answers what it read), so the only waits are timers.
 
 use super::*;
-use crate::link::codec::{Decoder, Encoder, Frame};
+use crate::link::codec::{Encoder, Frame, FrameDecoder};
 use crate::link::dialect::*;
 use crate::link::mission::MissionItem;
 use crate::link::transport::{Address, LinkOptions};
@@ -42,7 +42,7 @@ async fn tcp_pair(cfg: &LinkConfig) -> (LinkIo, TcpStream) {
 /// Everything the session wrote that is already in the socket.
 fn drain(s: &TcpStream) -> Vec<Frame> {
     let mut buf = vec![0u8; 65536];
-    let mut dec = Decoder::new();
+    let mut dec = FrameDecoder::new();
     loop {
         match s.try_read(&mut buf) {
             Ok(0) => break,
@@ -107,7 +107,7 @@ async fn finds_the_autopilot_heartbeats_as_its_system_and_sends_on_command() {
         .unwrap();
     let mut buf = [0u8; 512];
     let (n, from) = ap.recv_from(&mut buf).await.unwrap();
-    let mut dec = Decoder::new();
+    let mut dec = FrameDecoder::new();
     dec.push(&buf[..n]);
     assert_eq!(
         format!("{:?}", dec.next().unwrap().message),
@@ -345,7 +345,7 @@ async fn approval_repeats_until_the_operator_decides() {
         .await
         .unwrap();
     // Wait for the proposal on the wire, then answer from a stranger and from the operator.
-    let mut dec = Decoder::new();
+    let mut dec = FrameDecoder::new();
     let mut buf = [0u8; 4096];
     'wait: loop {
         let n = s.read(&mut buf).await.unwrap();

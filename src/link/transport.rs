@@ -14,7 +14,7 @@ use tokio::io::{AsyncReadExt, AsyncWriteExt};
 use tokio::net::{TcpStream, UdpSocket};
 use tokio::time::Instant;
 
-use super::codec::{Decoder, DecoderOptions, DropCounts, Encoder, Frame, SigningKey};
+use super::codec::{DecoderOptions, Encoder, Frame, FrameDecoder, LinkDrops, SigningKey};
 use super::dialect::MavMessage;
 use super::LinkConfig;
 
@@ -129,7 +129,7 @@ pub use crate::serial::is_disconnect;
 pub struct LinkIo {
     addr: Address,
     conn: Option<Conn>,
-    dec: Decoder,
+    dec: FrameDecoder,
     enc: Encoder,
     opts: LinkOptions,
     last_valid: Instant,
@@ -155,7 +155,7 @@ impl LinkIo {
         Ok(LinkIo {
             addr,
             conn: Some(conn),
-            dec: Decoder::with_options(opts.decoder.clone()),
+            dec: FrameDecoder::with_options(opts.decoder.clone()),
             enc,
             backoff: opts.backoff_min,
             opts,
@@ -186,7 +186,7 @@ impl LinkIo {
         self.enc.system_id
     }
 
-    pub fn drops(&self) -> DropCounts {
+    pub fn drops(&self) -> LinkDrops {
         *self.dec.drops()
     }
 

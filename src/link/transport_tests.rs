@@ -177,7 +177,7 @@ async fn recv_is_cancel_safe_mid_frame() {
     s.write_all(&frame[9..]).await.unwrap();
     let f = tokio::time::timeout(LIVENESS, io.recv()).await.unwrap();
     assert!(matches!(f.message, MavMessage::HEARTBEAT(_)));
-    assert_eq!(io.drops(), DropCounts::default());
+    assert_eq!(io.drops(), LinkDrops::default());
 }
 
 #[tokio::test]
@@ -192,7 +192,7 @@ async fn udp_link_sends_and_receives() {
     io.send(&super::super::peer::heartbeat()).await.unwrap();
     let mut buf = [0u8; 300];
     let (n, from) = peer.recv_from(&mut buf).await.unwrap();
-    let mut dec = Decoder::new();
+    let mut dec = FrameDecoder::new();
     dec.push(&buf[..n]);
     let f = dec.next().expect("our heartbeat");
     assert_eq!((f.system_id(), f.component_id()), (1, 191));

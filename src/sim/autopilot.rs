@@ -16,7 +16,7 @@ use rand_chacha::rand_core::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 
 use crate::geo::LatLon;
-use crate::link::codec::{Decoder, Encoder, Frame};
+use crate::link::codec::{Encoder, Frame, FrameDecoder};
 use crate::link::dialect::*;
 
 use super::engine::Sim;
@@ -75,7 +75,7 @@ pub struct Autopilot {
     /// ArduSub at the end of its mission: holds the depth it has.
     holding: bool,
     encoder: Encoder,
-    decoder: Decoder,
+    decoder: FrameDecoder,
     home_item: bool,
     gps_noise: f64,
     /// The accepted mission, exactly as uploaded (for read-back).
@@ -134,7 +134,7 @@ impl Autopilot {
             holding: false,
             sysid: s.autopilot.system_id,
             encoder: Encoder::new(s.autopilot.system_id, 1),
-            decoder: Decoder::new(),
+            decoder: FrameDecoder::new(),
             home_item: s.autopilot.home_item,
             gps_noise: s.autopilot.gps_noise,
             items: Vec::new(),

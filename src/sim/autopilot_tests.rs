@@ -6,7 +6,7 @@ use crate::lakebed::Lakebed;
 /// A scripted ground station: its own encoder and decoder on the other end of the link.
 struct Gcs {
     enc: Encoder,
-    dec: Decoder,
+    dec: FrameDecoder,
     got: Vec<MavMessage>,
 }
 
@@ -14,7 +14,7 @@ impl Gcs {
     fn new() -> Self {
         Gcs {
             enc: Encoder::new(255, 190),
-            dec: Decoder::new(),
+            dec: FrameDecoder::new(),
             got: Vec::new(),
         }
     }

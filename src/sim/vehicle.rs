@@ -6,14 +6,8 @@ use crate::lakebed::Lakebed;
 
 use super::scenario::VehicleSettings;
 
-/// What a mission item asks of the vertical axis.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub enum Vertical {
-    /// Hold this depth below the surface (0 = at the surface), metres.
-    Depth(f64),
-    /// Hold this height above the bed, metres.
-    Altitude(f64),
-}
+/// What a mission item asks of the vertical axis: the link's own type, one meaning.
+pub use crate::link::mission::Vertical;
 
 /// A waypoint in local metres.
 #[derive(Debug, Clone, Copy, PartialEq)]

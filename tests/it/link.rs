@@ -425,7 +425,7 @@ fn pymavlink_frames_of_every_shared_message_round_trip_through_our_codec() {
             .step_by(2)
             .map(|i| u8::from_str_radix(&hex[i..i + 2], 16).unwrap())
             .collect();
-        let mut dec = bathyplan::link::codec::Decoder::new();
+        let mut dec = bathyplan::link::codec::FrameDecoder::new();
         dec.push(&bytes);
         let f = dec
             .next()
@@ -537,7 +537,7 @@ print(d.MAVLink_bathyplan_plan_decision_message(1, 191, msg.plan_id, d.BATHYPLAN
         .step_by(2)
         .map(|i| u8::from_str_radix(&hex[i..i + 2], 16).unwrap())
         .collect();
-    let mut dec = bathyplan::link::codec::Decoder::new();
+    let mut dec = bathyplan::link::codec::FrameDecoder::new();
     dec.push(&bytes);
     let f = dec.next().expect("decision frame");
     let mut a = Approval::new(4242, p, std::time::Duration::from_secs(2), (1, 191));
