@@ -111,3 +111,4 @@ pub mod sim;
 pub mod sonar;
 pub mod stream;
 pub mod terrain;
+pub(crate) mod validate;

@@ -134,13 +134,7 @@ impl Default for Settings {
 impl Settings {
     /// Check values that would make the experiment meaningless; the message names the field.
     pub fn validate(&self) -> Result<(), String> {
-        let pos = |v: f64, k: &str| {
-            if v.is_finite() && v > 0.0 {
-                Ok(())
-            } else {
-                Err(format!("{k} = {v}: must be a positive number"))
-            }
-        };
+        let pos = |v: f64, k: &str| crate::validate::positive(k, v);
         pos(self.dive_length, "dive length")?;
         pos(self.swath[1], "swath max")?;
         pos(self.oracle_spacing, "oracle spacing")?;

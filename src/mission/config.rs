@@ -73,14 +73,6 @@ impl Default for MissionConfig {
     }
 }
 
-fn positive(key: &str, v: f64) -> Result<(), String> {
-    if v.is_finite() && v > 0.0 {
-        Ok(())
-    } else {
-        Err(format!("{key}: must be a positive number, got {v}"))
-    }
-}
-
 impl MissionConfig {
     pub fn validate(&self) -> Result<(), String> {
         let [x0, y0, x1, y1] = self.bounds;
@@ -110,14 +102,14 @@ impl MissionConfig {
                     .into(),
             );
         }
-        positive("mission.prior_signal_std", self.prior_signal_std)?;
-        positive("mission.prior_noise_std", self.prior_noise_std)?;
-        positive("mission.prior_length_scale", self.prior_length_scale)?;
-        positive("mission.plan_time_limit_s", self.plan_time_limit_s)?;
-        positive("mission.upload_retry_s", self.upload_retry_s)?;
-        positive("mission.dive_slack_s", self.dive_slack_s)?;
+        crate::validate::positive("mission.prior_signal_std", self.prior_signal_std)?;
+        crate::validate::positive("mission.prior_noise_std", self.prior_noise_std)?;
+        crate::validate::positive("mission.prior_length_scale", self.prior_length_scale)?;
+        crate::validate::positive("mission.plan_time_limit_s", self.plan_time_limit_s)?;
+        crate::validate::positive("mission.upload_retry_s", self.upload_retry_s)?;
+        crate::validate::positive("mission.dive_slack_s", self.dive_slack_s)?;
         if let Some(v) = self.worker_stuck_s {
-            positive("mission.worker_stuck_s", v)?;
+            crate::validate::positive("mission.worker_stuck_s", v)?;
         }
         if self.learn_points < 3 {
             return Err(format!(

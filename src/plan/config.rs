@@ -82,19 +82,11 @@ impl Default for PlanConfig {
 }
 
 fn positive(key: &str, v: f64) -> Result<(), String> {
-    if v.is_finite() && v > 0.0 {
-        Ok(())
-    } else {
-        Err(format!("plan.{key} = {v}: must be a positive number"))
-    }
+    crate::validate::positive(&format!("plan.{key}"), v)
 }
 
 fn non_negative(key: &str, v: f64) -> Result<(), String> {
-    if v.is_finite() && v >= 0.0 {
-        Ok(())
-    } else {
-        Err(format!("plan.{key} = {v}: must be a number ≥ 0"))
-    }
+    crate::validate::non_negative(&format!("plan.{key}"), v)
 }
 
 fn polygon(key: &str, p: &[[f64; 2]]) -> Result<(), String> {

@@ -9,6 +9,7 @@ use crate::error::InputError;
 use crate::geo::LatLon;
 use crate::grid::{AscGrid, Grid};
 use crate::lakebed::Lakebed;
+use crate::validate::{fraction, non_negative, positive};
 
 /// A whole scenario. Every section and key is optional; the defaults are documented in
 /// `config/scenarios/paper-site.toml`.
@@ -314,30 +315,6 @@ fn check(ok: bool, key: &str, msg: &str) -> Result<(), String> {
     }
 }
 
-fn positive(v: f64, key: &str) -> Result<(), String> {
-    check(
-        v.is_finite() && v > 0.0,
-        key,
-        &format!("must be a positive number, got {v}"),
-    )
-}
-
-fn fraction(v: f64, key: &str) -> Result<(), String> {
-    check(
-        (0.0..=1.0).contains(&v),
-        key,
-        &format!("must be a fraction in [0, 1], got {v}"),
-    )
-}
-
-fn non_negative(v: f64, key: &str) -> Result<(), String> {
-    check(
-        v.is_finite() && v >= 0.0,
-        key,
-        &format!("must be ≥ 0, got {v}"),
-    )
-}
-
 impl Scenario {
     /// Load and validate a scenario file; a relative `lakebed.file` is taken from the file's
     /// directory.
@@ -387,7 +364,7 @@ impl Scenario {
             "lakebed.file",
             "and `lakebed.name` are both set: choose one",
         )?;
-        positive(l.resolution, "lakebed.resolution")?;
+        positive("lakebed.resolution", l.resolution)?;
         Grid::new(
             l.bounds[0],
             l.bounds[1],
@@ -405,14 +382,14 @@ impl Scenario {
                 v.speed
             ),
         )?;
-        positive(v.turn_rate, "vehicle.turn_rate")?;
-        positive(v.dive_rate, "vehicle.dive_rate")?;
-        positive(v.climb_rate, "vehicle.climb_rate")?;
-        positive(v.acceptance_radius, "vehicle.acceptance_radius")?;
-        non_negative(v.min_altitude, "vehicle.min_altitude")?;
-        non_negative(v.dive_depth, "vehicle.dive_depth")?;
+        positive("vehicle.turn_rate", v.turn_rate)?;
+        positive("vehicle.dive_rate", v.dive_rate)?;
+        positive("vehicle.climb_rate", v.climb_rate)?;
+        positive("vehicle.acceptance_radius", v.acceptance_radius)?;
+        non_negative("vehicle.min_altitude", v.min_altitude)?;
+        non_negative("vehicle.dive_depth", v.dive_depth)?;
         if let Some(a) = v.dive_altitude {
-            positive(a, "vehicle.dive_altitude")?;
+            positive("vehicle.dive_altitude", a)?;
         }
         if let Some(p) = v.start {
             check(
@@ -437,23 +414,23 @@ impl Scenario {
             "sonar.beam_tilt",
             "must be in [0, 90) degrees",
         )?;
-        positive(s.beam_width, "sonar.beam_width")?;
+        positive("sonar.beam_width", s.beam_width)?;
         check(
             s.gain.is_finite() && s.gain > 0.0 && s.gain <= 127.0,
             "sonar.gain",
             "must be in (0, 127]",
         )?;
-        non_negative(s.reflectivity_std, "sonar.reflectivity_std")?;
-        positive(s.reflectivity_scale, "sonar.reflectivity_scale")?;
-        non_negative(s.speckle_std, "sonar.speckle_std")?;
-        non_negative(s.noise_floor, "sonar.noise_floor")?;
+        non_negative("sonar.reflectivity_std", s.reflectivity_std)?;
+        positive("sonar.reflectivity_scale", s.reflectivity_scale)?;
+        non_negative("sonar.speckle_std", s.speckle_std)?;
+        non_negative("sonar.noise_floor", s.noise_floor)?;
         let d = &self.dvl;
         check(
             d.rate.is_finite() && d.rate > 0.0 && d.rate <= 30.0,
             "dvl.rate",
             &format!("must be in (0, 30] per second, got {}", d.rate),
         )?;
-        non_negative(d.velocity_noise, "dvl.velocity_noise")?;
+        non_negative("dvl.velocity_noise", d.velocity_noise)?;
         check(
             d.velocity_bias
                 .iter()
@@ -461,8 +438,8 @@ impl Scenario {
             "dvl.velocity_bias",
             "must be finite and under 1 m/s",
         )?;
-        non_negative(d.range_noise, "dvl.range_noise")?;
-        non_negative(d.min_range, "dvl.min_range")?;
+        non_negative("dvl.range_noise", d.range_noise)?;
+        non_negative("dvl.min_range", d.min_range)?;
         check(
             d.max_range.is_finite() && d.max_range > d.min_range && d.max_range < 650.0,
             "dvl.max_range",
@@ -480,23 +457,23 @@ impl Scenario {
             "autopilot.position_rate",
             "must be in (0, 50] per second",
         )?;
-        non_negative(a.gps_noise, "autopilot.gps_noise")?;
-        non_negative(a.boot_time, "autopilot.boot_time")?;
-        non_negative(a.position_after, "autopilot.position_after")?;
+        non_negative("autopilot.gps_noise", a.gps_noise)?;
+        non_negative("autopilot.boot_time", a.boot_time)?;
+        non_negative("autopilot.position_after", a.position_after)?;
         let f = &self.faults;
-        fraction(f.drop_rate, "faults.drop_rate")?;
-        fraction(f.corrupt_rate, "faults.corrupt_rate")?;
+        fraction("faults.drop_rate", f.drop_rate)?;
+        fraction("faults.corrupt_rate", f.corrupt_rate)?;
         check(
             f.silence_for.is_finite() && f.silence_for >= 0.0,
             "faults.silence_for",
             "must be a duration ≥ 0 s",
         )?;
-        non_negative(f.reply_delay, "faults.reply_delay")?;
+        non_negative("faults.reply_delay", f.reply_delay)?;
         if let Some(r) = f.reboot_at {
-            non_negative(r, "faults.reboot_at")?;
+            non_negative("faults.reboot_at", r)?;
         }
-        non_negative(f.reboot_downtime, "faults.reboot_downtime")?;
-        non_negative(self.operator.delay_s, "operator.delay_s")?;
+        non_negative("faults.reboot_downtime", f.reboot_downtime)?;
+        non_negative("operator.delay_s", self.operator.delay_s)?;
         Ok(())
     }
 
