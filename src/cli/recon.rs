@@ -5,10 +5,10 @@ use std::path::{Path, PathBuf};
 use anyhow::{bail, Context};
 
 use crate::config::Config;
-use crate::fusion::{merge_by_time, DepthStream, NavSource};
+use crate::fusion::logs;
 use crate::geo::{LatLon, LocalFrame};
 use crate::nav::DvlRecord;
-use crate::points::{write_points_csv, DepthPoint};
+use crate::points::write_points_csv;
 use crate::sonar::Ping;
 use crate::stream::{Decoder, DropCounts};
 
@@ -133,31 +133,16 @@ pub fn run(args: Args, cfg: &Config) -> anyhow::Result<()> {
             }
         );
     }
-    if crate::sonar::recon::port_stored_far_first(&pings) {
+    if logs::order_pings(&mut pings) {
         println!(
             "note: port samples are stored far-to-near in this file; reversed to nearest-first"
         );
-        for p in &mut pings {
-            p.port.reverse();
-        }
     }
-    pings.sort_by_key(|p| p.t_us);
-
     let origin = match args.origin {
         Some(o) => o,
         None => {
-            let first = pings
-                .iter()
-                .find_map(|p| match (p.nav.lat, p.nav.lon) {
-                    (Some(la), Some(lo)) if !(la == 0.0 && lo == 0.0) => Some(LatLon::new(la, lo)),
-                    _ => None,
-                })
-                .with_context(|| {
-                    format!(
-                        "{}: no ping carries a position; pass --origin LAT,LON",
-                        args.sonar.display()
-                    )
-                })?;
+            let first = logs::first_position(&pings)
+                .with_context(|| format!("{}", args.sonar.display()))?;
             println!(
                 "origin: {:.7},{:.7} (the first ping's position; pass --origin to fix it)",
                 first.lat, first.lon
@@ -165,9 +150,7 @@ pub fn run(args: Args, cfg: &Config) -> anyhow::Result<()> {
             first
         }
     };
-    let frame = LocalFrame::new(origin);
-    let mut points: Vec<DepthPoint> = Vec::new();
-    let stream = match (&args.dvl, args.dvl_format) {
+    let dvl = match (&args.dvl, args.dvl_format) {
         (Some(path), Some(dfmt)) => {
             let dvl = decode_dvl(path, dfmt)?;
             report_input(
@@ -179,20 +162,8 @@ pub fn run(args: Args, cfg: &Config) -> anyhow::Result<()> {
                 &dvl.read_error,
             );
             let mut recs = dvl.records;
-            recs.sort_by_key(|r| r.t_us);
-            let (p0, p1) = (pings[0].t_us, pings[pings.len() - 1].t_us);
-            match (recs.first(), recs.last()) {
-                (Some(a), Some(b)) if a.t_us <= p1 && b.t_us >= p0 => {}
-                (Some(a), Some(b)) => bail!(
-                    "{}: the DVL log ({:.1} .. {:.1} s since the epoch) does not overlap the sonar log ({:.1} .. {:.1} s): nothing to dead-reckon the pings with",
-                    path.display(),
-                    a.t_us as f64 * 1e-6,
-                    b.t_us as f64 * 1e-6,
-                    p0 as f64 * 1e-6,
-                    p1 as f64 * 1e-6
-                ),
-                _ => bail!("{}: no DVL records could be decoded (dropped: {})", path.display(), dvl.drops),
-            }
+            logs::order_dvl(&pings, &mut recs)
+                .with_context(|| format!("{} (dropped: {})", path.display(), dvl.drops))?;
             println!("nav: dead reckoning from the DVL, started at the first ping's position");
             // Each PD0 record carries its fixed leader's geometry, which the anchors use
             // before the config's: say which applies.
@@ -202,36 +173,29 @@ pub fn run(args: Args, cfg: &Config) -> anyhow::Result<()> {
                     b.angle_deg, b.azimuth_deg, rc.dvl_beam_angle_deg
                 );
             }
-            let mut stream = DepthStream::new(rc.clone(), frame, NavSource::Dvl);
-            for input in merge_by_time(pings, recs) {
-                stream.push(input, &mut points);
-            }
-            stream.finish(&mut points);
-            let ts = stream.track().stats();
-            println!(
-                "dvl: {} velocities used; no velocity {}, unusable frame {}, gaps {}, out of order {}",
-                ts.dvl_used, ts.no_velocity, ts.unusable_frame, ts.gaps, ts.out_of_order
-            );
-            stream
+            Some(recs)
         }
         _ => {
             println!("nav: from the sonar records");
-            let mut stream = DepthStream::new(rc.clone(), frame, NavSource::SonarRecords);
-            for ping in pings {
-                stream.push_ping(ping, &mut points);
-            }
-            stream.finish(&mut points);
-            stream
+            None
         }
     };
+    let out = logs::reconstruct(rc.clone(), LocalFrame::new(origin), pings, dvl);
+    if let Some(ts) = out.track {
+        println!(
+            "dvl: {} velocities used; no velocity {}, unusable frame {}, gaps {}, out of order {}",
+            ts.dvl_used, ts.no_velocity, ts.unusable_frame, ts.gaps, ts.out_of_order
+        );
+    }
+    let points = out.points;
     write_points_csv(&args.out, &points)?;
 
-    let st = stream.recon_stats();
+    let st = out.recon;
     println!(
         "pings: {} in, {} used; dropped: no navigation {}, bad geometry {}, no altitude {}, nadir mismatch {}, no beam pattern {}",
-        stream.stats().pings_in,
+        out.stream.pings_in,
         st.pings_used,
-        stream.stats().no_navigation,
+        out.stream.no_navigation,
         st.dropped_bad_geometry,
         st.dropped_no_altitude,
         st.dropped_nadir_mismatch,

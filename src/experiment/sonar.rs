@@ -7,13 +7,13 @@
 //! pattern warm-up), so its points depend only on the seed and the dive: a dive several runs
 //! share is flown once.
 
-use crate::fusion::{merge_by_time, DepthStream, NavSource};
+use crate::fusion::logs::reconstruct;
 use crate::lakebed::Lakebed;
 use crate::nav::DvlRecord;
 use crate::plan::{Dive, PlanFile};
 use crate::points::DepthPoint;
 use crate::sim::{self, Scenario};
-use crate::sonar::{Ping, ReconConfig};
+use crate::sonar::ReconConfig;
 use crate::stream::{Decoder, DropCounts};
 
 /// What one dive's recording and reconstruction saw.
@@ -30,15 +30,7 @@ pub struct DiveStats {
 }
 
 fn decode_all<D: Decoder>(mut dec: D, bytes: &[u8]) -> (Vec<D::Record>, DropCounts) {
-    dec.push(bytes);
-    let mut out = Vec::new();
-    while let Some(r) = dec.next_record() {
-        out.push(r);
-    }
-    dec.finish();
-    while let Some(r) = dec.next_record() {
-        out.push(r);
-    }
+    let out = dec.decode_all(bytes);
     (out, dec.drops().clone())
 }
 
@@ -59,7 +51,10 @@ pub fn dive_points(
     pings.sort_by_key(|p| p.t_us);
     dvl.sort_by_key(|r| r.t_us);
     let (n_pings, n_dvl) = (pings.len(), dvl.len());
-    let points = fuse(scenario, rc, pings, dvl);
+    // What `bathyplan recon --dvl` runs: dead reckoning from the first ping's position, DVL
+    // beams as cross-track anchors.
+    let frame = crate::geo::LocalFrame::new(scenario.origin());
+    let points = reconstruct(rc.clone(), frame, pings, Some(dvl)).points;
     let stats = DiveStats {
         pings: n_pings,
         dvl_records: n_dvl,
@@ -71,22 +66,4 @@ pub fn dive_points(
     };
     tracing::debug!(?stats, "dive reconstructed");
     (points, stats)
-}
-
-/// Sonar + DVL fusion by the library's [`DepthStream`] (what `bathyplan recon --dvl` runs):
-/// dead reckoning from the first ping's position, DVL beams as cross-track anchors.
-fn fuse(
-    scenario: &Scenario,
-    rc: &ReconConfig,
-    pings: Vec<Ping>,
-    dvl: Vec<DvlRecord>,
-) -> Vec<DepthPoint> {
-    let frame = crate::geo::LocalFrame::new(scenario.origin());
-    let mut stream = DepthStream::new(rc.clone(), frame, NavSource::Dvl);
-    let mut out = Vec::new();
-    for input in merge_by_time(pings, dvl) {
-        stream.push(input, &mut out);
-    }
-    stream.finish(&mut out);
-    out
 }

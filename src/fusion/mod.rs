@@ -1,9 +1,12 @@
 //! Sonar + DVL + GPS → georeferenced depth points, as a stream: [`DepthStream`] takes pings,
 //! DVL records and GPS fixes as they arrive (in time order) and hands out depth points once
 //! the navigation around each ping is known. `bathyplan recon`, the onboard daemon and log
-//! replay all run this one type, so offline and live reconstruction cannot drift apart.
+//! replay all run this one type, so offline and live reconstruction cannot drift apart;
+//! [`logs`] runs it over whole logs (`bathyplan recon`, the experiments' sonar arm).
 //!
 //! Pure: no clock, no I/O. Time is the records' own.
+
+pub mod logs;
 
 use std::collections::VecDeque;
 
