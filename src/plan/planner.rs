@@ -202,146 +202,198 @@ pub fn plan_with_stop(
         return Err(PlanError::BudgetTooLarge(req.dives));
     }
     let area = Area::new(&cfg.area, &cfg.no_go, &map.grid);
-    let sw = swath(cfg);
     let flown: Vec<Transect> = req.flown.iter().map(Transect::from_dive).collect();
-    let mut refine_stats = None;
-    let mut exact_after = None;
-    let (mut n_cands, mut source) = (0, "pattern");
-    let too_small = || {
-        let (x0, y0, x1, y1) = area.bbox();
-        PlanError::NoCandidates(format!(
-            "no dive of length {} m fits in the operating area ({x0:.1},{y0:.1})–({x1:.1},{y1:.1}){}: shorten --dive-length or enlarge the area",
-            cfg.dive_length,
-            if area.no_go.is_empty() { "" } else { " outside its no-go zones" }
-        ))
-    };
-    let chosen: Vec<Transect> = match req.strategy {
+    let chosen = match req.strategy {
         Strategy::Lawnmower | Strategy::Overlap => {
             let f = if req.strategy == Strategy::Lawnmower {
                 baselines::lawnmower
             } else {
                 baselines::overlap
             };
-            let d = f(
+            let dives = f(
                 &area,
                 cfg.dive_length,
                 cfg.swath_min,
                 cfg.swath_max,
                 req.dives,
             );
-            if d.is_empty() {
-                return Err(too_small());
+            if dives.is_empty() {
+                return Err(too_small(cfg, &area));
             }
-            d
+            Chosen {
+                dives,
+                candidates: 0,
+                source: "pattern",
+                refine: None,
+                exact_after: None,
+            }
         }
         Strategy::Variance => {
-            let (cands, given) = match &req.candidates {
-                Some(c) => {
-                    source = "given";
-                    let all: Vec<Transect> = c.iter().map(Transect::from_dive).collect();
-                    let inside: Vec<Transect> =
-                        all.iter().copied().filter(|t| area.allows(t)).collect();
-                    if inside.len() < all.len() {
-                        tracing::warn!(
-                            dropped = all.len() - inside.len(),
-                            "given candidates outside the operating area dropped"
-                        );
-                    }
-                    (inside, true)
-                }
-                None => {
-                    source = "lattice";
-                    let bound = candidates::lattice_bound(
-                        &area,
-                        cfg.dive_length,
-                        cfg.heading_step_deg,
-                        cfg.offset_spacing,
-                    );
-                    if bound > MAX_LATTICE as f64 {
-                        return Err(PlanError::Config(format!(
-                            "plan.offset_spacing = {} and plan.heading_step_deg = {} would give up to {bound:.0} candidates on this area (limit {MAX_LATTICE}): use a coarser lattice",
-                            cfg.offset_spacing, cfg.heading_step_deg
-                        )));
-                    }
-                    let c = candidates::lattice(
-                        &area,
-                        cfg.dive_length,
-                        cfg.heading_step_deg,
-                        cfg.offset_spacing,
-                    );
-                    (c, false)
-                }
-            };
-            let had_any = !cands.is_empty();
-            let cands = candidates::without_flown(cands, &flown);
-            n_cands = cands.len();
-            if cands.is_empty() {
-                return Err(if had_any {
-                    PlanError::NoCandidates("every candidate has already been flown".into())
-                } else if given {
-                    PlanError::NoCandidates(
-                        "no given candidate lies inside the operating area".into(),
-                    )
-                } else {
-                    too_small()
-                });
-            }
-            if req.dives > cands.len() {
-                tracing::warn!(
-                    budget = req.dives,
-                    candidates = cands.len(),
-                    "fewer candidates than the budget: planning all of them"
-                );
-            }
-            match req.objective {
-                ObjectiveKind::Dropoff => {
-                    let mut model = DropOff::new(map, sw, cfg.alpha);
-                    let fps: Vec<Footprint> = cands.iter().map(|t| model.footprint(t)).collect();
-                    let picked = lazy(
-                        &mut DropOffGains {
-                            model: &mut model,
-                            footprints: &fps,
-                        },
-                        cands.len(),
-                        req.dives,
-                    );
-                    let mut dives: Vec<Transect> = picked.iter().map(|&k| cands[k]).collect();
-                    if !given {
-                        refine_stats = Some(refine(
-                            &mut model,
-                            &area,
-                            &mut dives,
-                            &refine_params(cfg),
-                            stop,
-                        ));
-                    }
-                    dives
-                }
-                ObjectiveKind::Exact => {
-                    let (mut dives, after) = super::exact::choose(map, cfg, &cands, req.dives)?;
-                    exact_after = Some(after);
-                    if !given {
-                        let model = super::exact::ExactModel::new(map, cfg);
-                        let mut st = super::exact::ExactState::new(&model, dives.clone())?;
-                        refine_stats = Some(refine(
-                            &mut st,
-                            &area,
-                            &mut dives,
-                            &refine_params(cfg),
-                            stop,
-                        ));
-                        if let Some(e) = st.error {
-                            return Err(e);
-                        }
-                        exact_after = Some(st.after);
-                    }
-                    dives
-                }
-            }
+            let cands = candidate_set(cfg, req, &area, &flown)?;
+            choose_by_variance(map, cfg, req, &area, cands, stop)?
         }
     };
-    let ordered = order::order(&chosen, cfg.start);
-    let mut model = DropOff::new(map, sw, cfg.alpha);
+    Ok(plan_file(map, cfg, req, flown.len(), chosen))
+}
+
+/// The dives a strategy chose, before ordering, and how.
+struct Chosen {
+    dives: Vec<Transect>,
+    candidates: usize,
+    source: &'static str,
+    refine: Option<RefineStats>,
+    /// The exact objective's predicted total variance after the dives.
+    exact_after: Option<f64>,
+}
+
+/// Candidates for the variance strategy.
+struct Candidates {
+    list: Vec<Transect>,
+    /// Given by the caller (then not refined: the caller's lines are the choice).
+    given: bool,
+}
+
+fn too_small(cfg: &PlanConfig, area: &Area) -> PlanError {
+    let (x0, y0, x1, y1) = area.bbox();
+    PlanError::NoCandidates(format!(
+        "no dive of length {} m fits in the operating area ({x0:.1},{y0:.1})–({x1:.1},{y1:.1}){}: shorten --dive-length or enlarge the area",
+        cfg.dive_length,
+        if area.no_go.is_empty() { "" } else { " outside its no-go zones" }
+    ))
+}
+
+/// The caller's candidates inside the area, or the lattice; less what was already flown.
+fn candidate_set(
+    cfg: &PlanConfig,
+    req: &PlanRequest,
+    area: &Area,
+    flown: &[Transect],
+) -> Result<Candidates, PlanError> {
+    let (cands, given) = match &req.candidates {
+        Some(c) => {
+            let all: Vec<Transect> = c.iter().map(Transect::from_dive).collect();
+            let inside: Vec<Transect> = all.iter().copied().filter(|t| area.allows(t)).collect();
+            if inside.len() < all.len() {
+                tracing::warn!(
+                    dropped = all.len() - inside.len(),
+                    "given candidates outside the operating area dropped"
+                );
+            }
+            (inside, true)
+        }
+        None => {
+            let bound = candidates::lattice_bound(
+                area,
+                cfg.dive_length,
+                cfg.heading_step_deg,
+                cfg.offset_spacing,
+            );
+            if bound > MAX_LATTICE as f64 {
+                return Err(PlanError::Config(format!(
+                    "plan.offset_spacing = {} and plan.heading_step_deg = {} would give up to {bound:.0} candidates on this area (limit {MAX_LATTICE}): use a coarser lattice",
+                    cfg.offset_spacing, cfg.heading_step_deg
+                )));
+            }
+            let c = candidates::lattice(
+                area,
+                cfg.dive_length,
+                cfg.heading_step_deg,
+                cfg.offset_spacing,
+            );
+            (c, false)
+        }
+    };
+    let had_any = !cands.is_empty();
+    let list = candidates::without_flown(cands, flown);
+    if list.is_empty() {
+        return Err(if had_any {
+            PlanError::NoCandidates("every candidate has already been flown".into())
+        } else if given {
+            PlanError::NoCandidates("no given candidate lies inside the operating area".into())
+        } else {
+            too_small(cfg, area)
+        });
+    }
+    if req.dives > list.len() {
+        tracing::warn!(
+            budget = req.dives,
+            candidates = list.len(),
+            "fewer candidates than the budget: planning all of them"
+        );
+    }
+    Ok(Candidates { list, given })
+}
+
+/// Greedy choice by the objective's variance reduction, then refinement (lattice candidates
+/// only) until `stop`.
+fn choose_by_variance(
+    map: &GridMap,
+    cfg: &PlanConfig,
+    req: &PlanRequest,
+    area: &Area,
+    cands: Candidates,
+    stop: &mut dyn FnMut() -> bool,
+) -> Result<Chosen, PlanError> {
+    let Candidates { list, given } = cands;
+    let (mut refine_stats, mut exact_after) = (None, None);
+    let dives = match req.objective {
+        ObjectiveKind::Dropoff => {
+            let mut model = DropOff::new(map, swath(cfg), cfg.alpha);
+            let fps: Vec<Footprint> = list.iter().map(|t| model.footprint(t)).collect();
+            let picked = lazy(
+                &mut DropOffGains {
+                    model: &mut model,
+                    footprints: &fps,
+                },
+                list.len(),
+                req.dives,
+            );
+            let mut dives: Vec<Transect> = picked.iter().map(|&k| list[k]).collect();
+            if !given {
+                refine_stats = Some(refine(
+                    &mut model,
+                    area,
+                    &mut dives,
+                    &refine_params(cfg),
+                    stop,
+                ));
+            }
+            dives
+        }
+        ObjectiveKind::Exact => {
+            let (mut dives, after) = super::exact::choose(map, cfg, &list, req.dives)?;
+            exact_after = Some(after);
+            if !given {
+                let model = super::exact::ExactModel::new(map, cfg);
+                let mut st = super::exact::ExactState::new(&model, dives.clone())?;
+                refine_stats = Some(refine(&mut st, area, &mut dives, &refine_params(cfg), stop));
+                if let Some(e) = st.error {
+                    return Err(e);
+                }
+                exact_after = Some(st.after);
+            }
+            dives
+        }
+    };
+    Ok(Chosen {
+        dives,
+        candidates: list.len(),
+        source: if given { "given" } else { "lattice" },
+        refine: refine_stats,
+        exact_after,
+    })
+}
+
+/// Order the chosen dives for least travel and write them with what the models predict.
+fn plan_file(
+    map: &GridMap,
+    cfg: &PlanConfig,
+    req: &PlanRequest,
+    flown: usize,
+    chosen: Chosen,
+) -> PlanFile {
+    let ordered = order::order(&chosen.dives, cfg.start);
+    let mut model = DropOff::new(map, swath(cfg), cfg.alpha);
     for t in &ordered {
         TransectModel::add(&mut model, t);
     }
@@ -365,9 +417,9 @@ pub fn plan_with_stop(
         strategy: req.strategy,
         objective: req.objective,
         dives_requested: req.dives,
-        candidates: n_cands,
-        candidate_source: source,
-        flown: flown.len(),
+        candidates: chosen.candidates,
+        candidate_source: chosen.source,
+        flown,
         execution_time_s: order::execution_time(
             &ordered,
             cfg.start,
@@ -375,16 +427,16 @@ pub fn plan_with_stop(
             cfg.dive_overhead_s,
         ),
         transit_m: order::transit(&ordered, cfg.start),
-        refine: refine_stats,
+        refine: chosen.refine,
         dropoff_variance_after: model.variance_after(),
         plan: cfg,
     };
     let mut out = PlanFile::new(dives);
     out.predicted_variance_before = Some(model.variance_before());
-    out.predicted_variance_after = Some(exact_after.unwrap_or(model.variance_after()));
+    out.predicted_variance_after = Some(chosen.exact_after.unwrap_or(model.variance_after()));
     out.origin = req.origin.map(|o| [o.lat, o.lon]);
     out.settings = serde_json::to_value(&settings).expect("settings serialise");
-    Ok(out)
+    out
 }
 
 #[cfg(test)]
