@@ -18,6 +18,7 @@ use std::process::Output;
 
 use crate::common::{data, need_data, run};
 
+mod fingerprint;
 mod terrain;
 
 /// `bathyplan recon --sonar SONAR --out OUT` plus `extra` arguments.

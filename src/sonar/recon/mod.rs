@@ -14,6 +14,7 @@
 pub mod fuse;
 pub mod geometry;
 mod inputs;
+mod integrate;
 pub mod pattern;
 mod profile;
 pub mod relief;
@@ -125,6 +126,16 @@ impl PingGeom {
             sin_b * self.roll.1 - s * cos_b * self.roll.0
         }
     }
+
+    /// [`Self::key`] given `cos β` too (`cos_b` = √(1 − sin²β), as `key` works it out).
+    #[inline]
+    fn key_cs(&self, s: f64, sin_b: f64, cos_b: f64) -> f64 {
+        if self.roll.0 == 0.0 {
+            sin_b
+        } else {
+            sin_b * self.roll.1 - s * cos_b * self.roll.0
+        }
+    }
 }
 
 /// One integrated profile sample.
@@ -156,7 +167,8 @@ pub struct Reconstructor {
     /// Decimated intensities smoothed along range, for the inversion.
     sm: [Vec<f32>; 2],
     scratch: Vec<f32>,
-    prof: Vec<ProfPt>,
+    /// Per side: the integrated profile.
+    prof: [Vec<ProfPt>; 2],
     /// Smoothing scratch.
     tbar: Vec<f64>,
     prefix: Vec<(f64, u32)>,
@@ -203,7 +215,7 @@ impl Reconstructor {
             dec: [Vec::new(), Vec::new()],
             sm: [Vec::new(), Vec::new()],
             scratch: Vec::new(),
-            prof: Vec::new(),
+            prof: [Vec::new(), Vec::new()],
             tbar: Vec::new(),
             prefix: Vec::new(),
             qbuf: Vec::new(),

@@ -2,8 +2,7 @@
 //! profile integrated outward from the nadir anchor (with DVL-anchor gain calibration), the
 //! noise variance of each point, and georeferencing into the local frame.
 
-use super::geometry::{slope_from_shading, step_to_range};
-use super::{fuse, Anchor, PingGeom, ProfPt, Reconstructor, Side};
+use super::{fuse, Anchor, PingGeom, Reconstructor, Side};
 use crate::nav::Pose;
 use crate::points::DepthPoint;
 use crate::sonar::Ping;
@@ -61,9 +60,9 @@ impl Reconstructor {
         for si in 0..2 {
             self.smooth_shading(si, g);
         }
+        let mut gains = [1.0f64; 2];
         for side in [Side::Port, Side::Starboard] {
             let si = side as usize;
-            let s = side.sign();
             let mine = || {
                 anchors.iter().filter(move |a| {
                     a.side == side && a.ground_range > 0.0 && a.depth.is_finite() && a.std > 0.0
@@ -73,12 +72,11 @@ impl Reconstructor {
             // the profile passes through the farthest one (a gain error bends the whole
             // profile, most near nadir, so a straight-line correction would not do), then
             // take out what is left at each anchor with a piecewise-linear correction.
-            let mut gain = 1.0;
             if let Some(far) = mine().max_by(|a, b| a.ground_range.total_cmp(&b.ground_range)) {
                 // The first (linearised) pass only: its depth is monotonic in the gain.
                 let miss = |me: &mut Self, gain: f64| {
                     me.integrate_pass(si, g, gain, false);
-                    me.profile_depth_at(g, far.ground_range)
+                    me.profile_depth_at(si, g, far.ground_range)
                         .map(|z| z - far.depth)
                 };
                 // Depth at the anchor rises with the gain: bisect on log(gain).
@@ -93,15 +91,19 @@ impl Reconstructor {
                                 None => break,
                             }
                         }
-                        gain = (0.5 * (lo + hi)).exp();
+                        gains[si] = (0.5 * (lo + hi)).exp();
                     }
                 }
             }
-            self.integrate(si, g, gain, true);
+        }
+        self.integrate_both(g, gains);
+        for side in [Side::Port, Side::Starboard] {
+            let si = side as usize;
+            let s = side.sign();
             // Fuse: shading slopes + nadir + this side's anchors + the relief prior.
             let z0 = g.sz + g.v0 * g.cos_p;
             self.obs.clear();
-            self.obs.extend(self.prof.iter().map(|p| fuse::Obs {
+            self.obs.extend(self.prof[si].iter().map(|p| fuse::Obs {
                 u: p.u,
                 slope: p.slope,
                 slope_var: p.slope_var,
@@ -123,8 +125,7 @@ impl Reconstructor {
             // sample) and the fusion, with the wide `regional_slope_no_dvl_deg` prior, says
             // only how uncertain they are.
             let fused_depth = self.dvl_seen;
-            for ((p, o), &(dz, zvar)) in self
-                .prof
+            for ((p, o), &(dz, zvar)) in self.prof[si]
                 .iter()
                 .zip(&self.obs)
                 .zip(&self.fused)
@@ -174,20 +175,15 @@ impl Reconstructor {
     }
 
     /// Depth of the current profile at ground range `u`, linearly interpolated.
-    fn profile_depth_at(&self, g: &PingGeom, u: f64) -> Option<f64> {
-        let j = self.prof.partition_point(|p| p.u < u);
-        if j == 0 || j >= self.prof.len() {
+    fn profile_depth_at(&self, si: usize, g: &PingGeom, u: f64) -> Option<f64> {
+        let prof = &self.prof[si];
+        let j = prof.partition_point(|p| p.u < u);
+        if j == 0 || j >= prof.len() {
             return None;
         }
-        let (p, q) = (self.prof[j - 1], self.prof[j]);
+        let (p, q) = (prof[j - 1], prof[j]);
         let f = (u - p.u) / (q.u - p.u).max(1e-9);
         Some(g.sz + (p.v + (q.v - p.v) * f) * g.cos_p)
-    }
-
-    /// Integrate side `si` outward from the nadir anchor into `self.prof`, the shading
-    /// divided by `gain`. `count`: record sample statistics (the final pass only).
-    fn integrate(&mut self, si: usize, g: &PingGeom, gain: f64, count: bool) {
-        self.integrate_pass(si, g, gain, count);
     }
 
     /// Smooth side `si` along range against speckle, as the ratio `q` of intensity to its
@@ -295,160 +291,6 @@ impl Reconstructor {
             };
         }
     }
-
-    fn integrate_pass(&mut self, si: usize, g: &PingGeom, gain: f64, count: bool) {
-        let cfg = &self.cfg;
-        let s = if si == 0 { -1.0 } else { 1.0 };
-        let ti = self.table_of(si);
-        let (pat, rgain) = (&self.patterns[ti], &self.gains[ti]);
-        let floor = cfg.pattern_floor * pat.peak();
-        let sin_cone = cfg.nadir_cone_deg.to_radians().sin();
-        let tan_max = cfg.max_slope_deg.to_radians().tan();
-        let max_u = if cfg.max_ground_range > 0.0 {
-            cfg.max_ground_range
-        } else {
-            f64::INFINITY
-        };
-        let (mut water, mut shadow, mut beyond) = (0u64, 0u64, 0u64);
-        self.prof.clear();
-        let (mut u, mut v) = (0.0f64, g.v0);
-        let (mut sa, mut ca) = (0.0f64, 1.0f64);
-        let mut after_shadow = false;
-        let prior_var = cfg.slope_prior_deg.to_radians().tan().powi(2);
-        let qnoise = if self.qnoise[si].is_finite() {
-            self.qnoise[si]
-        } else {
-            0.0
-        };
-        let corr = cfg.smooth_samples as f64;
-        // Reflectivity error coherent over `albedo_length`: as white noise per sample, its
-        // variance times 2L/Δu.
-        let albedo_var = cfg.albedo_std * cfg.albedo_std;
-        let albedo_white = albedo_var * 2.0 * cfg.albedo_length;
-        let feedback = cfg.depression_feedback;
-        let relief = self.cur_prior;
-        // Running mean of the slope over ~2 m: the even non-linear term of the inversion.
-        let keep_t = (-g.dr / 2.0).exp();
-        let mut t_smooth = 0.0f64;
-        let dec = &self.sm[si];
-        for (k, &i) in dec.iter().enumerate() {
-            let r = g.r0 + (k as f64 + 0.5) * g.dr;
-            if r <= g.v0 {
-                water += 1;
-                continue;
-            }
-            // Depression of this sample's bed point, from the depth reached so far (the
-            // beam pattern there matters as much as the slope), but held within
-            // `depression_feedback` of the flat bed through the nadir anchor: the error of a
-            // point too high makes it look more grazing, its shading then reads as an even
-            // steeper rise, and on textured real beds that feedback runs away.
-            let (va, vb) = (g.v0 * (1.0 - feedback), g.v0 * (1.0 + feedback));
-            // max/min, not clamp: fuzzed geometry (a negative range start) must not panic.
-            let v_ref = v.max(va.min(vb)).min(va.max(vb));
-            let sin_b = (v_ref / r).min(1.0);
-            let cos_b = (1.0 - sin_b * sin_b).sqrt();
-            let mut lit = r > g.wc_end[si];
-            if !lit {
-                water += 1;
-            }
-            let (mut m_slope, mut m_var, mut m_tan2) = (f64::NAN, f64::NAN, 0.0f64);
-            let mut m_model = 0.0f64;
-            if sin_b >= sin_cone {
-                // Near nadir: shading cannot tell slopes apart; continue flat.
-                (sa, ca) = (0.0, 1.0);
-            } else if !i.is_finite() {
-                lit = false; // keep the last slope across a missing sample
-            } else {
-                if let Some(phi) = pat.value(g.key(s, sin_b)).filter(|&p| p > floor && p > 0.0) {
-                    let c = i as f64 / (phi * gain * rgain.value(r));
-                    let c_flat = sin_b * g.cos_p;
-                    if c < cfg.shadow_ratio * c_flat {
-                        // Shadow: the bed is hidden below the grazing ray.
-                        (sa, ca) = (-sin_b, cos_b);
-                        if lit {
-                            shadow += 1;
-                        }
-                        lit = false;
-                        after_shadow = true;
-                    } else {
-                        let tan_b = sin_b / cos_b.max(1e-9);
-                        // Steepest facing slope: α ≤ 88° − β.
-                        let tan_face = face_limit(tan_b);
-                        // Shrink toward flat by the Wiener factor: the shading noise in
-                        // tan α is σq·tan β, ruinous near nadir, mild far out.
-                        let (pv, nv) = (prior_var, (qnoise + albedo_var) * tan_b * tan_b);
-                        let wf = pv / (pv + nv);
-                        let t_raw = slope_from_shading(
-                            c / c_flat,
-                            tan_b,
-                            g.cos_p,
-                            t_smooth,
-                            -tan_max,
-                            tan_max.min(tan_face),
-                        );
-                        let t = wf * t_raw;
-                        // For the fusion: the raw slope (it has its own prior) and its noise
-                        // (white speckle over the smoothing window, coherent reflectivity);
-                        // the white-equivalent of the latter needs the ground step, below.
-                        m_slope = -t_raw;
-                        m_var = qnoise * corr * tan_b * tan_b;
-                        m_tan2 = tan_b * tan_b;
-                        // Model error: the sample was inverted at the depression of
-                        // `v_ref`, the bed may lie elsewhere by δv — the profile's own
-                        // departure beyond the feedback bound, and the local relief the
-                        // prior expects at this range — and a depression error δv reads as
-                        // a slope error of about (1 + γ)·δv/u: 1 from cos θ ≈ sin β, γ the
-                        // learned pattern's log-slope in sin β (the same error a point too
-                        // high feeds back, see `depression_feedback`).
-                        let gam = pat.log_slope(g.key(s, sin_b)).clamp(-3.0, 3.0);
-                        let uu = u.max(g.dr);
-                        let dv2 = (v - v_ref).powi(2) + 2.0 * relief.slope_var * relief.length * uu;
-                        m_model = (1.0 + gam).powi(2) * dv2 / (uu * uu);
-                        t_smooth = keep_t * t_smooth + (1.0 - keep_t) * t;
-                        ca = 1.0 / (1.0 + t * t).sqrt();
-                        sa = t * ca;
-                    }
-                } // else a beam null: keep the last slope
-            }
-            let u_before = u;
-            (u, v) = step_to_range(u, v, sa, ca, r);
-            if u > max_u {
-                beyond += (dec.len() - k) as u64;
-                break;
-            }
-            let nq = qnoise * corr + albedo_white / (u - u_before).max(0.02);
-            if m_var.is_finite() {
-                // The model error follows the bed's height off `v_ref`, which changes
-                // slowly: coherent over a quarter of the range (at least the relief's
-                // correlation length), as white noise its variance times 2·Lc/Δu. (Half
-                // the range did better on the terrain set but took the simulator paper
-                // site's whole-swath RMSE from 1.90 to 2.00 m, its bound.)
-                let white = 2.0 * relief.length.max(0.25 * u) / (u - u_before).max(0.02);
-                m_var = nq * m_tan2 + m_model * white;
-            }
-            self.prof.push(ProfPt {
-                u,
-                v,
-                tan_a: sa / ca.max(1e-6),
-                lit,
-                after_shadow,
-                slope: m_slope,
-                slope_var: m_var,
-            });
-        }
-        if count {
-            self.stats.samples_water_column += water;
-            self.stats.samples_shadow += shadow;
-            self.stats.samples_beyond_range += beyond;
-        }
-    }
-}
-
-/// Steepest slope that can face a sonar seen at depression `tan β`: α ≤ 88° − β.
-fn face_limit(tan_b: f64) -> f64 {
-    // tan 88°.
-    const T88: f64 = 28.636_253_282_915_604;
-    (T88 - tan_b) / (1.0 + T88 * tan_b)
 }
 
 /// Centred moving mean of the finite values within ±`half` (NaN where there are none);

@@ -1,0 +1,282 @@
+//! The profile integrated outward from the nadir anchor, one side at a time or both sides
+//! in lock step.
+//!
+//! Why in lock step: each sample's depression depends on the depth the previous one
+//! reached, so one side's pass is a chain of dependent square roots and divisions that
+//! leaves the core mostly waiting. The two sides are independent; stepping both in one loop
+//! lets the core overlap the two chains. Each side's arithmetic is exactly the single-side
+//! pass's (same operations, same order), so the output is bit for bit the same.
+
+use super::fuse::ReliefPrior;
+use super::geometry::{slope_from_shading, step_to_range};
+use super::pattern::{BeamPattern, RangeGain};
+use super::{PingGeom, ProfPt, Reconstructor};
+
+/// One side's pass: its constants and the state carried from sample to sample.
+struct Pass<'a> {
+    g: PingGeom,
+    dec: &'a [f32],
+    pat: &'a BeamPattern,
+    rgain: &'a RangeGain,
+    /// Side sign (−1 port, +1 starboard) and where its water column ends.
+    s: f64,
+    wc_end: f64,
+    gain: f64,
+    floor: f64,
+    sin_cone: f64,
+    tan_max: f64,
+    max_u: f64,
+    shadow_ratio: f64,
+    prior_var: f64,
+    qnoise: f64,
+    corr: f64,
+    albedo_var: f64,
+    albedo_white: f64,
+    /// Depression-feedback bounds of `v` (low, high).
+    v_lo: f64,
+    v_hi: f64,
+    relief: ReliefPrior,
+    keep_t: f64,
+    // State.
+    u: f64,
+    v: f64,
+    sa: f64,
+    ca: f64,
+    t_smooth: f64,
+    after_shadow: bool,
+    water: u64,
+    shadow: u64,
+    beyond: u64,
+    /// Beyond `max_u`: nothing more is integrated.
+    done: bool,
+}
+
+impl<'a> Pass<'a> {
+    fn new(r: &'a Reconstructor, si: usize, g: &PingGeom, gain: f64) -> Self {
+        let cfg = &r.cfg;
+        let ti = r.table_of(si);
+        let pat = &r.patterns[ti];
+        let feedback = cfg.depression_feedback;
+        let (va, vb) = (g.v0 * (1.0 - feedback), g.v0 * (1.0 + feedback));
+        // Reflectivity error coherent over `albedo_length`: as white noise per sample, its
+        // variance times 2L/Δu.
+        let albedo_var = cfg.albedo_std * cfg.albedo_std;
+        Pass {
+            g: *g,
+            dec: &r.sm[si],
+            pat,
+            rgain: &r.gains[ti],
+            s: if si == 0 { -1.0 } else { 1.0 },
+            wc_end: g.wc_end[si],
+            gain,
+            floor: cfg.pattern_floor * pat.peak(),
+            sin_cone: cfg.nadir_cone_deg.to_radians().sin(),
+            tan_max: cfg.max_slope_deg.to_radians().tan(),
+            max_u: if cfg.max_ground_range > 0.0 {
+                cfg.max_ground_range
+            } else {
+                f64::INFINITY
+            },
+            shadow_ratio: cfg.shadow_ratio,
+            prior_var: cfg.slope_prior_deg.to_radians().tan().powi(2),
+            qnoise: if r.qnoise[si].is_finite() {
+                r.qnoise[si]
+            } else {
+                0.0
+            },
+            corr: cfg.smooth_samples as f64,
+            albedo_var,
+            albedo_white: albedo_var * 2.0 * cfg.albedo_length,
+            // max/min, not clamp: fuzzed geometry (a negative range start) must not panic.
+            v_lo: va.min(vb),
+            v_hi: va.max(vb),
+            relief: r.cur_prior,
+            // Running mean of the slope over ~2 m: the even non-linear term of the inversion.
+            keep_t: (-g.dr / 2.0).exp(),
+            u: 0.0,
+            v: g.v0,
+            sa: 0.0,
+            ca: 1.0,
+            t_smooth: 0.0,
+            after_shadow: false,
+            water: 0,
+            shadow: 0,
+            beyond: 0,
+            done: false,
+        }
+    }
+
+    /// Integrate sample `k` (samples are taken in order) onto `prof`.
+    #[inline(always)]
+    fn step(&mut self, k: usize, prof: &mut Vec<ProfPt>) {
+        let g = &self.g;
+        let i = self.dec[k];
+        let r = g.r0 + (k as f64 + 0.5) * g.dr;
+        if r <= g.v0 {
+            self.water += 1;
+            return;
+        }
+        let (u, v) = (self.u, self.v);
+        // Depression of this sample's bed point, from the depth reached so far (the beam
+        // pattern there matters as much as the slope), but held within `depression_feedback`
+        // of the flat bed through the nadir anchor: the error of a point too high makes it
+        // look more grazing, its shading then reads as an even steeper rise, and on textured
+        // real beds that feedback runs away.
+        let v_ref = v.max(self.v_lo).min(self.v_hi);
+        let sin_b = (v_ref / r).min(1.0);
+        let cos_b = (1.0 - sin_b * sin_b).sqrt();
+        let mut lit = r > self.wc_end;
+        if !lit {
+            self.water += 1;
+        }
+        let (mut m_slope, mut m_var, mut m_tan2) = (f64::NAN, f64::NAN, 0.0f64);
+        let mut m_model = 0.0f64;
+        if sin_b >= self.sin_cone {
+            // Near nadir: shading cannot tell slopes apart; continue flat.
+            (self.sa, self.ca) = (0.0, 1.0);
+        } else if !i.is_finite() {
+            lit = false; // keep the last slope across a missing sample
+        } else {
+            let key = g.key_cs(self.s, sin_b, cos_b);
+            if let Some(phi) = self.pat.value(key).filter(|&p| p > self.floor && p > 0.0) {
+                let c = i as f64 / (phi * self.gain * self.rgain.value(r));
+                let c_flat = sin_b * g.cos_p;
+                if c < self.shadow_ratio * c_flat {
+                    // Shadow: the bed is hidden below the grazing ray.
+                    (self.sa, self.ca) = (-sin_b, cos_b);
+                    if lit {
+                        self.shadow += 1;
+                    }
+                    lit = false;
+                    self.after_shadow = true;
+                } else {
+                    let tan_b = sin_b / cos_b.max(1e-9);
+                    // Steepest facing slope: α ≤ 88° − β.
+                    let tan_face = face_limit(tan_b);
+                    // Shrink toward flat by the Wiener factor: the shading noise in tan α
+                    // is σq·tan β, ruinous near nadir, mild far out.
+                    let (pv, nv) = (
+                        self.prior_var,
+                        (self.qnoise + self.albedo_var) * tan_b * tan_b,
+                    );
+                    let wf = pv / (pv + nv);
+                    let t_raw = slope_from_shading(
+                        c / c_flat,
+                        tan_b,
+                        g.cos_p,
+                        self.t_smooth,
+                        -self.tan_max,
+                        self.tan_max.min(tan_face),
+                    );
+                    let t = wf * t_raw;
+                    // For the fusion: the raw slope (it has its own prior) and its noise
+                    // (white speckle over the smoothing window, coherent reflectivity); the
+                    // white-equivalent of the latter needs the ground step, below.
+                    m_slope = -t_raw;
+                    m_var = self.qnoise * self.corr * tan_b * tan_b;
+                    m_tan2 = tan_b * tan_b;
+                    // Model error: the sample was inverted at the depression of `v_ref`,
+                    // the bed may lie elsewhere by δv — the profile's own departure beyond
+                    // the feedback bound, and the local relief the prior expects at this
+                    // range — and a depression error δv reads as a slope error of about
+                    // (1 + γ)·δv/u: 1 from cos θ ≈ sin β, γ the learned pattern's log-slope
+                    // in sin β (the same error a point too high feeds back, see
+                    // `depression_feedback`).
+                    let gam = self.pat.log_slope(key).clamp(-3.0, 3.0);
+                    let uu = u.max(g.dr);
+                    let dv2 =
+                        (v - v_ref).powi(2) + 2.0 * self.relief.slope_var * self.relief.length * uu;
+                    m_model = (1.0 + gam).powi(2) * dv2 / (uu * uu);
+                    self.t_smooth = self.keep_t * self.t_smooth + (1.0 - self.keep_t) * t;
+                    self.ca = 1.0 / (1.0 + t * t).sqrt();
+                    self.sa = t * self.ca;
+                }
+            } // else a beam null: keep the last slope
+        }
+        let u_before = u;
+        let (u, v) = step_to_range(u, v, self.sa, self.ca, r);
+        (self.u, self.v) = (u, v);
+        if u > self.max_u {
+            self.beyond += (self.dec.len() - k) as u64;
+            self.done = true;
+            return;
+        }
+        let nq = self.qnoise * self.corr + self.albedo_white / (u - u_before).max(0.02);
+        if m_var.is_finite() {
+            // The model error follows the bed's height off `v_ref`, which changes slowly:
+            // coherent over a quarter of the range (at least the relief's correlation
+            // length), as white noise its variance times 2·Lc/Δu. (Half the range did
+            // better on the terrain set but took the simulator paper site's whole-swath
+            // RMSE from 1.90 to 2.00 m, its bound.)
+            let white = 2.0 * self.relief.length.max(0.25 * u) / (u - u_before).max(0.02);
+            m_var = nq * m_tan2 + m_model * white;
+        }
+        prof.push(ProfPt {
+            u,
+            v,
+            tan_a: self.sa / self.ca.max(1e-6),
+            lit,
+            after_shadow: self.after_shadow,
+            slope: m_slope,
+            slope_var: m_var,
+        });
+    }
+}
+
+impl Reconstructor {
+    /// Integrate side `si` outward from the nadir anchor into `self.prof[si]`, the shading
+    /// divided by `gain`. `count`: record sample statistics (the final pass only).
+    pub(super) fn integrate_pass(&mut self, si: usize, g: &PingGeom, gain: f64, count: bool) {
+        let mut prof = std::mem::take(&mut self.prof[si]);
+        prof.clear();
+        let mut p = Pass::new(self, si, g, gain);
+        for k in 0..p.dec.len() {
+            p.step(k, &mut prof);
+            if p.done {
+                break;
+            }
+        }
+        let (water, shadow, beyond) = (p.water, p.shadow, p.beyond);
+        if count {
+            self.stats.samples_water_column += water;
+            self.stats.samples_shadow += shadow;
+            self.stats.samples_beyond_range += beyond;
+        }
+        self.prof[si] = prof;
+    }
+
+    /// Both sides' final passes in lock step (see the module note), with `gains[si]`;
+    /// records the sample statistics.
+    pub(super) fn integrate_both(&mut self, g: &PingGeom, gains: [f64; 2]) {
+        let [mut p0, mut p1] = std::mem::take(&mut self.prof);
+        p0.clear();
+        p1.clear();
+        let (mut a, mut b) = (
+            Pass::new(self, 0, g, gains[0]),
+            Pass::new(self, 1, g, gains[1]),
+        );
+        let n = a.dec.len().max(b.dec.len());
+        for k in 0..n {
+            if !a.done && k < a.dec.len() {
+                a.step(k, &mut p0);
+            }
+            if !b.done && k < b.dec.len() {
+                b.step(k, &mut p1);
+            }
+        }
+        let (ca, cb) = ((a.water, a.shadow, a.beyond), (b.water, b.shadow, b.beyond));
+        for (water, shadow, beyond) in [ca, cb] {
+            self.stats.samples_water_column += water;
+            self.stats.samples_shadow += shadow;
+            self.stats.samples_beyond_range += beyond;
+        }
+        self.prof = [p0, p1];
+    }
+}
+
+/// Steepest slope that can face a sonar seen at depression `tan β`: α ≤ 88° − β.
+fn face_limit(tan_b: f64) -> f64 {
+    // tan 88°.
+    const T88: f64 = 28.636_253_282_915_604;
+    (T88 - tan_b) / (1.0 + T88 * tan_b)
+}
