@@ -164,6 +164,10 @@ pub struct Reconstructor {
     warm: bool,
     stats: ReconStats,
     dec: [Vec<f32>; 2],
+    /// Per side and decimated sample: `sin β` over the flat bed through the nadir anchor
+    /// (`v0 / r`) and its pattern key, worked out once per ping for the learner, the
+    /// flat-bed prediction and the albedo normalisation.
+    flat: [Vec<(f64, f64)>; 2],
     /// Decimated intensities smoothed along range, for the inversion.
     sm: [Vec<f32>; 2],
     scratch: Vec<f32>,
@@ -213,6 +217,7 @@ impl Reconstructor {
             warm: false,
             stats: ReconStats::default(),
             dec: [Vec::new(), Vec::new()],
+            flat: [Vec::new(), Vec::new()],
             sm: [Vec::new(), Vec::new()],
             scratch: Vec::new(),
             prof: [Vec::new(), Vec::new()],
@@ -531,6 +536,15 @@ impl Reconstructor {
             dr,
             wc_end: [fr[0].unwrap_or(v0).max(v0), fr[1].unwrap_or(v0).max(v0)],
         };
+        for side in 0..2 {
+            let s = if side == 0 { -1.0 } else { 1.0 };
+            let flat = &mut self.flat[side];
+            flat.clear();
+            flat.extend((0..self.dec[side].len()).map(|k| {
+                let sin_b = g.v0 / (g.r0 + (k as f64 + 0.5) * g.dr);
+                (sin_b, g.key(s, sin_b))
+            }));
+        }
         if first {
             self.learn(&g, Learn::Online);
         }
@@ -541,16 +555,14 @@ impl Reconstructor {
     /// `end`: close the ping (age and refit), else the caller refits after a pass.
     fn learn(&mut self, g: &PingGeom, what: Learn) {
         for side in 0..2 {
-            let s = if side == 0 { -1.0 } else { 1.0 };
             let ti = self.table_of(side);
             let (p, gain) = (&mut self.patterns[ti], &mut self.gains[ti]);
-            for (k, &i) in self.dec[side].iter().enumerate() {
+            for (k, (&i, &(sin_b, beta))) in self.dec[side].iter().zip(&self.flat[side]).enumerate()
+            {
                 let r = g.r0 + (k as f64 + 0.5) * g.dr;
                 if r <= g.wc_end[side] || !i.is_finite() {
                     continue;
                 }
-                let sin_b = g.v0 / r;
-                let beta = g.key(s, sin_b);
                 let y = i as f64 / (sin_b * g.cos_p).max(1e-3);
                 let phi = p.value(beta).filter(|v| *v > 0.0);
                 // (The tables are refitted only at the end of a ping or pass.)

@@ -190,16 +190,14 @@ impl Reconstructor {
     /// flat-bed prediction (nearly constant, so a moving mean does not bend it the way it
     /// would bend the steep raw intensity near nadir); `self.sm` = smoothed q × prediction.
     fn smooth_shading(&mut self, si: usize, g: &PingGeom) {
-        let s = if si == 0 { -1.0 } else { 1.0 };
         let ti = self.table_of(si);
         let (pat, rgain) = (&self.patterns[ti], &self.gains[ti]);
         self.qbuf.clear();
         self.pred.clear();
-        for (k, &i) in self.dec[si].iter().enumerate() {
+        for (k, (&i, &(sin_b, key))) in self.dec[si].iter().zip(&self.flat[si]).enumerate() {
             let r = g.r0 + (k as f64 + 0.5) * g.dr;
-            let sin_b = g.v0 / r;
             let pred = if r > g.wc_end[si] && sin_b < 1.0 {
-                pat.value(g.key(s, sin_b))
+                pat.value(key)
                     .filter(|p| *p > 0.0)
                     .map(|p| p * rgain.value(r) * sin_b * g.cos_p)
                     .unwrap_or(f64::NAN)
@@ -210,7 +208,7 @@ impl Reconstructor {
             self.qbuf.push(i as f64 / pred);
         }
         self.estimate_shading_noise(si);
-        self.normalise_albedo(si, g);
+        self.normalise_albedo(si);
         smooth_f64(
             &self.qbuf,
             self.cfg.smooth_samples / 2,
@@ -232,8 +230,8 @@ impl Reconstructor {
     /// at the same range over the last `albedo_window_pings`: slow reflectivity variation
     /// seen the same way ping after ping is albedo, not a slope (the learned pattern only
     /// takes out the mean over the whole record, shared by both sides).
-    fn normalise_albedo(&mut self, si: usize, g: &PingGeom) {
-        let (r0, dr, v0) = (g.r0, g.dr, g.v0);
+    fn normalise_albedo(&mut self, si: usize) {
+        let flat = &self.flat[si];
         let (w, hp) = (self.cfg.albedo_window_pings, self.cfg.albedo_highpass);
         self.qdev[si].clear();
         self.qdev[si].resize(self.qbuf.len(), 0.0);
@@ -257,8 +255,7 @@ impl Reconstructor {
                 // Near nadir the shading is well anchored and little affected (the albedo
                 // error integrates as tan β·Δu); far out it is all that is wrong: ramp the
                 // fraction with 1 − sin β.
-                let r = r0 + (k as f64 + 0.5) * dr;
-                let f = (hp * (1.0 - (v0 / r).min(1.0))).min(1.0);
+                let f = (hp * (1.0 - flat[k].0.min(1.0))).min(1.0);
                 // Bounded: reflectivity varies by tens of percent; a mean beyond that is a
                 // shadow or a bright face passing through the window, not albedo.
                 let m = (a.0 / a.1 - 1.0).clamp(-ALBEDO_MAX, ALBEDO_MAX);
