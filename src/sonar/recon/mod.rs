@@ -113,6 +113,9 @@ struct PingGeom {
     dr: f64,
     /// Per side: where the water column ends (first return, or the nadir anchor).
     wc_end: [f64; 2],
+    /// Ground ranges of the port and starboard DVL footprints the nadir depth was
+    /// interpolated between (0, 0 when it came from the altitude).
+    nadir_between: (f64, f64),
 }
 
 impl PingGeom {
@@ -431,9 +434,11 @@ impl Reconstructor {
                 })
                 .min_by(|a, b| a.ground_range.total_cmp(&b.ground_range))
         };
+        let mut nadir_between = (0.0, 0.0);
         let between = match (side_anchor(Side::Port), side_anchor(Side::Starboard)) {
             (Some(p), Some(s)) => {
                 let w = p.ground_range + s.ground_range;
+                nadir_between = (p.ground_range, s.ground_range);
                 Some((p.depth * s.ground_range + s.depth * p.ground_range) / w)
             }
             _ => None,
@@ -535,6 +540,11 @@ impl Reconstructor {
             r0,
             dr,
             wc_end: [fr[0].unwrap_or(v0).max(v0), fr[1].unwrap_or(v0).max(v0)],
+            nadir_between: if between.is_some() && v_alt.is_some() {
+                nadir_between
+            } else {
+                (0.0, 0.0)
+            },
         };
         for side in 0..2 {
             let s = if side == 0 { -1.0 } else { 1.0 };

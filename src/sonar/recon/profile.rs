@@ -21,7 +21,7 @@ impl Reconstructor {
     ) {
         self.stats.pings_used += 1;
         let t = ping.t_us as f64 * 1e-6;
-        let var0 = self.cfg.anchor_std.powi(2);
+        let mut var0 = self.cfg.anchor_std.powi(2);
         let growth = self.cfg.noise_growth;
         let shadow_var = self.cfg.shadow_std.powi(2);
         let tan_max2 = self.cfg.max_slope_deg.to_radians().tan().powi(2);
@@ -30,15 +30,6 @@ impl Reconstructor {
         } else {
             0.0
         };
-        // The nadir point itself.
-        out.push(DepthPoint {
-            x: g.sx + g.v0 * g.sin_p * g.fwd.0,
-            y: g.sy + g.v0 * g.sin_p * g.fwd.1,
-            depth: g.sz + g.v0 * g.cos_p,
-            noise_var: Some(var0),
-            t: Some(t),
-        });
-        self.stats.points += 1;
         // What this ping adds to the relief statistics, then the prior for its profiles.
         let foot = |side: Side| {
             anchors
@@ -57,6 +48,18 @@ impl Reconstructor {
         self.dvl_seen |= !anchors.is_empty();
         let prior = self.relief_prior();
         self.cur_prior = prior;
+        // Between the DVL footprints the bed is not a straight line: the nadir depth
+        // interpolated there is off by the relief the prior expects between them.
+        var0 += bridge_var(prior, g.nadir_between.0, g.nadir_between.1);
+        // The nadir point itself.
+        out.push(DepthPoint {
+            x: g.sx + g.v0 * g.sin_p * g.fwd.0,
+            y: g.sy + g.v0 * g.sin_p * g.fwd.1,
+            depth: g.sz + g.v0 * g.cos_p,
+            noise_var: Some(var0),
+            t: Some(t),
+        });
+        self.stats.points += 1;
         for si in 0..2 {
             self.smooth_shading(si, g);
         }
@@ -290,6 +293,22 @@ impl Reconstructor {
     }
 }
 
+/// Variance of a bed's departure, at the point `p` from one end and `q` from the other,
+/// from the straight line between two depths: the local relief of `prior` as an integrated
+/// Ornstein–Uhlenbeck process, whose increments over a lag ℓ have variance
+/// `γ(ℓ) = 2σ_s²L²(ℓ/L − 1 + e^(−ℓ/L))` (the regional slope is a straight line, taken out
+/// exactly). For a process with stationary increments the departure at the point is
+/// `(q·γ(p) + p·γ(q) − p·q·γ(p+q)/(p+q)) / (p+q)` (0 at either end).
+fn bridge_var(prior: fuse::ReliefPrior, p: f64, q: f64) -> f64 {
+    let l = prior.length.max(0.05);
+    let gamma = |d: f64| 2.0 * prior.slope_var * l * l * (d / l - 1.0 + (-d / l).exp());
+    let w = p + q;
+    if !(p > 0.0 && q > 0.0 && w.is_finite()) {
+        return 0.0;
+    }
+    ((q * gamma(p) + p * gamma(q) - p * q * gamma(w) / w) / w).max(0.0)
+}
+
 /// Centred moving mean of the finite values within ±`half` (NaN where there are none);
 /// `pre` is scratch for the prefix sums.
 fn smooth_f64(src: &[f64], half: usize, pre: &mut Vec<(f64, u32)>, out: &mut Vec<f64>) {
@@ -313,5 +332,38 @@ fn smooth_f64(src: &[f64], half: usize, pre: &mut Vec<(f64, u32)>, out: &mut Vec
         } else {
             f64::NAN
         });
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn prior(slope_var: f64, length: f64) -> fuse::ReliefPrior {
+        fuse::ReliefPrior {
+            slope_var,
+            length,
+            regional_var: 0.01,
+        }
+    }
+
+    #[test]
+    fn the_bridge_between_two_footprints_is_certain_at_them_and_brownian_far_apart() {
+        let p = prior(0.04, 2.0);
+        assert_eq!(bridge_var(p, 0.0, 4.0), 0.0);
+        assert!(bridge_var(p, 1e-9, 4.0) < 1e-9);
+        assert!((bridge_var(p, 1.5, 3.0) - bridge_var(p, 3.0, 1.5)).abs() < 1e-12);
+        // Far apart against L the relief is a random walk of diffusion 2σ²L: a Brownian
+        // bridge, variance 2σ²L·p·q/(p+q).
+        let (a, b) = (400.0, 600.0);
+        let want = 2.0 * 0.04 * 2.0 * a * b / (a + b);
+        assert!((bridge_var(p, a, b) / want - 1.0).abs() < 0.01);
+        // Well inside L the slope hardly changes between the footprints: the straight line
+        // is nearly right (an order below the random walk's figure).
+        let near = bridge_var(p, 0.2, 0.2);
+        assert!(near > 0.0 && near < 0.1 * 2.0 * 0.04 * 2.0 * 0.1, "{near}");
+        // Bad geometry gives nothing rather than a NaN.
+        assert_eq!(bridge_var(p, f64::NAN, 1.0), 0.0);
+        assert_eq!(bridge_var(p, 1.0, f64::INFINITY), 0.0);
     }
 }

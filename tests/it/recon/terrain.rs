@@ -376,8 +376,9 @@ pub const BOUNDS: [(&str, f64, f64, f64, f64); 11] = [
     ("plane-25", 0.6, 1.1, 0.03, 1.0),
     // 1.51 (was 1.67) / 0.02 / 99 %: 0.23 m against a flat guess of 0.15 m.
     ("fractal-gentle", 1.6, 0.2, 0.9, 1.0),
-    // 1.04 (was 1.15) / 0.06 / 91 %.
-    ("fractal-moderate", 1.12, 0.2, 0.88, 1.0),
+    // 1.04 (was 1.15) / 0.06 / 97 % (recon4, the nadir's bridge variance; was 91 %, its
+    // near band; per seed 95–98 %).
+    ("fractal-moderate", 1.12, 0.2, 0.94, 1.0),
     // 1.01 (was 1.20) / 0.07 / 84 % (was 68 %).
     ("fractal-rugged", 1.1, 0.2, 0.8, 1.0),
     // 1.08 (was 1.15) / 0.50 / 68 % (was 60 %).
