@@ -249,14 +249,16 @@ fn recon_of_a_recorded_dive_over_a_rough_bed_stays_near_the_truth() {
             "paper-site",
             "[10,25],\"end\":[90,25]",
             [1.05, 2.2, 2.0],
-            0.65,
+            // 0.90 measured (recon4, the tilt variance; was 0.73).
+            0.88,
         ),
         (
             bathyplan::lakebed::Lakebed::built_in("ridge").unwrap(),
             "ridge",
             "[40,5],\"end\":[40,45]",
             [0.45, 1.15, 1.4],
-            0.9,
+            // 1.00 measured (recon4; was 0.96).
+            0.97,
         ),
         (
             bathyplan::lakebed::Lakebed::built_in("flat").unwrap(),

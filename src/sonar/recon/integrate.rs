@@ -36,8 +36,14 @@ struct Pass<'a> {
     v_lo: f64,
     v_hi: f64,
     relief: ReliefPrior,
+    /// Spread of the regional slope across the track (see `ReliefStats`).
+    cross_var: f64,
     keep_t: f64,
     // State.
+    /// `(1 + γ)²` of the last shading sample, and where shading was first used (NaN: not
+    /// yet).
+    gain2: f64,
+    u_shading: f64,
     u: f64,
     v: f64,
     sa: f64,
@@ -91,8 +97,11 @@ impl<'a> Pass<'a> {
             v_lo: va.min(vb),
             v_hi: va.max(vb),
             relief: r.cur_prior,
+            cross_var: r.relief.cross_regional_var(),
             // Running mean of the slope over ~2 m: the even non-linear term of the inversion.
             keep_t: (-g.dr / 2.0).exp(),
+            gain2: 1.0,
+            u_shading: f64::NAN,
             u: 0.0,
             v: g.v0,
             sa: 0.0,
@@ -187,6 +196,10 @@ impl<'a> Pass<'a> {
                     let dv2 =
                         (v - v_ref).powi(2) + 2.0 * self.relief.slope_var * self.relief.length * uu;
                     m_model = (1.0 + gam).powi(2) * dv2 / (uu * uu);
+                    self.gain2 = (1.0 + gam).powi(2);
+                    if self.u_shading.is_nan() {
+                        self.u_shading = u;
+                    }
                     self.t_smooth = self.keep_t * self.t_smooth + (1.0 - self.keep_t) * t;
                     self.ca = 1.0 / (1.0 + t * t).sqrt();
                     self.sa = t * self.ca;
@@ -211,9 +224,20 @@ impl<'a> Pass<'a> {
             let white = 2.0 * self.relief.length.max(0.25 * u) / (u - u_before).max(0.02);
             m_var = nq * m_tan2 + m_model * white;
         }
+        // A cross-track tilt of the bed puts it `c·u` off the depression the samples were
+        // inverted at, a slope error of (1 + γ)·c integrated from where shading took over:
+        // not in the fusion's slope noise (on beds whose tilt changes within the swath, the
+        // simulator's paper site, leaning on the anchors' regional slope instead did worse),
+        // but in the points' variance.
+        let du = if self.u_shading.is_nan() {
+            0.0
+        } else {
+            u - self.u_shading
+        };
         prof.push(ProfPt {
             u,
             v,
+            tilt_var: self.gain2 * self.cross_var * du * du,
             tan_a: self.sa / self.ca.max(1e-6),
             lit,
             after_shadow: self.after_shadow,

@@ -154,6 +154,8 @@ struct ProfPt {
     /// shading says nothing) and its noise variance, for the fusion.
     slope: f64,
     slope_var: f64,
+    /// Depth variance from a cross-track tilt the inversion did not see (see `integrate`).
+    tilt_var: f64,
 }
 
 /// The streaming shape-from-shading reconstructor.

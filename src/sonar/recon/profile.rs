@@ -144,7 +144,7 @@ impl Reconstructor {
                     p.v
                 };
                 let slope2 = (p.tan_a * p.tan_a).min(tan_max2);
-                let mut var = zvar + pos_var * slope2 + (growth * u).powi(2);
+                let mut var = zvar + pos_var * slope2 + (growth * u).powi(2) + p.tilt_var;
                 if p.after_shadow {
                     var += shadow_var;
                 }

@@ -91,6 +91,28 @@ impl ReliefStats {
         }
     }
 
+    /// Spread (variance) of the regional slope across the track, from the DVL's port and
+    /// starboard footprints less what local relief contributes over their baseline; 0
+    /// until enough pings with both have been seen.
+    pub fn cross_regional_var(&self) -> f64 {
+        if self.cross.0 < 10.0 || self.short.0 < 10.0 {
+            return 0.0;
+        }
+        // The local relief's spread as in `prior` (short lag less the along-track regional
+        // slope): it is what the footprints' baseline adds, f·σ_s², where f = 2L/baseline.
+        let short = self.short.1 / self.short.0;
+        let l = self.length;
+        let along = if self.long.0 >= 10.0 {
+            let f = (2.0 * l / LONG).min(0.9);
+            ((self.long.1 / self.long.0 - f * short) / (1.0 - f)).max(0.0)
+        } else {
+            0.0
+        };
+        let local = (short - along).max(self.min_slope_var);
+        let (ms, base) = (self.cross.1 / self.cross.0, self.cross.2 / self.cross.0);
+        (ms - (2.0 * l / base).min(0.9) * local).max(0.0)
+    }
+
     /// The prior now; `fallback` until enough of the track has been seen.
     pub fn prior(&self, fallback: ReliefPrior) -> ReliefPrior {
         let l = self.length;
@@ -158,5 +180,32 @@ mod tests {
         let p = s.prior(fallback());
         assert!(p.slope_var > 0.2, "{p:?}");
         assert!(p.regional_var < 0.05 * p.slope_var, "{p:?}");
+    }
+
+    #[test]
+    fn the_cross_track_tilt_comes_from_the_dvl_footprints_only() {
+        // Flat along the track, tilted 0.2 across it (as the DVL's footprints see it).
+        let (mut s, mut t) = (
+            ReliefStats::new(2.0, 1.0, 500.0),
+            ReliefStats::new(2.0, 1.0, 500.0),
+        );
+        for k in 0..400 {
+            let y = k as f64 * 0.15;
+            s.push(0.0, y, 10.0, Some((0.2, 9.2)));
+            t.push(0.0, y, 10.0, None);
+        }
+        assert!(
+            (s.cross_regional_var() - 0.04).abs() < 0.004,
+            "{}",
+            s.cross_regional_var()
+        );
+        assert_eq!(t.cross_regional_var(), 0.0);
+        // A slope along the track is not a tilt across it.
+        let mut a = ReliefStats::new(2.0, 1.0, 500.0);
+        for k in 0..400 {
+            let y = k as f64 * 0.15;
+            a.push(0.0, y, 10.0 + 0.2 * y, Some((0.0, 9.2)));
+        }
+        assert!(a.cross_regional_var() < 1e-6, "{}", a.cross_regional_var());
     }
 }

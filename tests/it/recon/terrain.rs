@@ -34,6 +34,8 @@ pub struct BandErrors {
     pub band: [(f64, f64, usize, usize); 5],
     /// All points: Σe², Σ(flat guess error)², n.
     pub all: (f64, f64, usize),
+    /// Per band: Σ(flat guess error)² (the guess: the true depth below the vehicle).
+    pub flat_band: [f64; 5],
     pub stats: ReconStats,
     /// Every scored point: (distance from the vehicle, error, σ, depth − the ping's nadir
     /// depth, side: +1 starboard), for analysis.
@@ -51,6 +53,9 @@ impl BandErrors {
         self.all.0 += o.all.0;
         self.all.1 += o.all.1;
         self.all.2 += o.all.2;
+        for (a, b) in self.flat_band.iter_mut().zip(&o.flat_band) {
+            *a += b;
+        }
         self.samples.extend_from_slice(&o.samples);
         let (s, t) = (&mut self.stats, &o.stats);
         s.pings += t.pings;
@@ -250,6 +255,7 @@ pub fn run(bed: &Lakebed, seed: u64, flight: Flight, cfg: &ReconConfig) -> BandE
             s.3 += (err.abs() <= 2.0 * sigma) as usize;
             e.all.0 += err * err;
             e.all.1 += (z0 - truth).powi(2);
+            e.flat_band[b] += (z0 - truth).powi(2);
             e.all.2 += 1;
             let side = if (p.x - x) * heading_of[&key].1 - (p.y - y) * heading_of[&key].0 > 0.0 {
                 1.0
@@ -337,6 +343,17 @@ fn terrain_report() {
         report += &row(name, pooled);
         report += "\n";
     }
+    // For choosing the range the reconstruction delivers: per band, RMSE against the flat
+    // guess's (pooled over the seeds).
+    report += "per band RMSE / flat-guess RMSE (m), 0-5 | 5-10 | 10-15 | 15-20 | 20-30 m:\n";
+    for (name, pooled, _) in &res {
+        report += &format!("{name:<17}");
+        for (b, (rmse, _, _, n)) in pooled.bands().iter().enumerate() {
+            let flat = (pooled.flat_band[b] / (*n).max(1) as f64).sqrt();
+            report += &format!(" {rmse:5.2}/{flat:5.2}");
+        }
+        report += "\n";
+    }
     eprintln!("{report}");
     check(&res, &BOUNDS, &report);
     // Without anchors the points follow the shading-only profile (clean shading is followed:
@@ -362,31 +379,34 @@ fn terrain_report() {
 /// slopes' model error from the depression they were inverted at (`profile.rs`): rough beds
 /// now fall back toward the anchors (ratio ~1, not 0.5: the sim's reflectivity texture and
 /// the 2-D inversion of a 3-D bed leave the far-range shading of rough beds undetermined),
-/// steep planes are still not followed beyond 15 m and their far points' σ is too small.
+/// steep planes are still not followed beyond 15 m. `recon4` added the nadir's bridge
+/// variance between the DVL footprints and a cross-track tilt variance to the points' σ
+/// (depths unchanged): the in-2σ lows below are recon4's.
 pub const BOUNDS: [(&str, f64, f64, f64, f64); 11] = [
     // 0.15 m absolute (checked < 0.2 below) / bias 0.02 / 100 %.
     ("plane-0", f64::INFINITY, 0.2, 0.9, 1.0),
     // 0.22 / 0.12 / 99 %.
     ("plane-5", 0.3, 0.2, 0.9, 1.0),
-    // 0.32 / 0.19 (far range too deep) / 86 % (was 62 %).
-    ("plane-10", 0.4, 0.3, 0.8, 1.0),
-    // 0.36 / 0.43 / 68 % at 20–30 m (was 0.49 / 6 %; not met).
-    ("plane-15", 0.45, 0.5, 0.6, 1.0),
-    // 0.50 / 0.92 / 5 % at 20–30 m (was 0 %; not met, as plane-15).
-    ("plane-25", 0.6, 1.1, 0.03, 1.0),
+    // 0.32 / 0.18 (far range too deep) / 100 % (recon4, the tilt variance; was 86 %: now
+    // too wide at 15-30 m).
+    ("plane-10", 0.4, 0.3, 0.95, 1.0),
+    // 0.36 / 0.43 (not met) / 98 % at 20–30 m (recon4; was 68 %, per seed 98 %).
+    ("plane-15", 0.45, 0.5, 0.95, 1.0),
+    // 0.50 / 0.91 (not met) / 82 % at 20–30 m (recon4, per seed 59–97 %; was 5 %).
+    ("plane-25", 0.6, 1.1, 0.78, 1.0),
     // 1.51 (was 1.67) / 0.02 / 99 %: 0.23 m against a flat guess of 0.15 m.
     ("fractal-gentle", 1.6, 0.2, 0.9, 1.0),
     // 1.04 (was 1.15) / 0.06 / 97 % (recon4, the nadir's bridge variance; was 91 %, its
     // near band; per seed 95–98 %).
     ("fractal-moderate", 1.12, 0.2, 0.94, 1.0),
-    // 1.01 (was 1.20) / 0.07 / 84 % (was 68 %).
-    ("fractal-rugged", 1.1, 0.2, 0.8, 1.0),
-    // 1.08 (was 1.15) / 0.50 / 68 % (was 60 %).
-    ("channels", 1.15, 0.6, 0.63, 1.0),
+    // 1.01 (was 1.20) / 0.07 / 87 % (recon4, per seed 85–86 %; was 84 %).
+    ("fractal-rugged", 1.1, 0.2, 0.84, 1.0),
+    // 1.08 (was 1.15) / 0.50 / 87 % (recon4, per seed 80–92 %; was 69 %).
+    ("channels", 1.15, 0.6, 0.84, 1.0),
     // 0.93 (was 1.09) / 0.05 / 96 % (was 87 %).
     ("terraces", 1.0, 0.2, 0.9, 1.0),
-    // 0.97 (was 1.08) / 0.12 / 88 % (was 78 %).
-    ("mixed", 1.05, 0.2, 0.85, 1.0),
+    // 0.97 (was 1.08) / 0.11 / 97 % (recon4, per seed 91–96 %; was 88 %).
+    ("mixed", 1.05, 0.2, 0.93, 1.0),
 ];
 
 pub fn check(
