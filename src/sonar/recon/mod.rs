@@ -14,6 +14,7 @@
 pub mod fuse;
 pub mod geometry;
 mod inputs;
+mod integrate;
 pub mod pattern;
 mod profile;
 pub mod relief;
@@ -112,6 +113,9 @@ struct PingGeom {
     dr: f64,
     /// Per side: where the water column ends (first return, or the nadir anchor).
     wc_end: [f64; 2],
+    /// Ground ranges of the port and starboard DVL footprints the nadir depth was
+    /// interpolated between (0, 0 when it came from the altitude).
+    nadir_between: (f64, f64),
 }
 
 impl PingGeom {
@@ -122,6 +126,16 @@ impl PingGeom {
             sin_b
         } else {
             let cos_b = (1.0 - sin_b * sin_b).max(0.0).sqrt();
+            sin_b * self.roll.1 - s * cos_b * self.roll.0
+        }
+    }
+
+    /// [`Self::key`] given `cos β` too (`cos_b` = √(1 − sin²β), as `key` works it out).
+    #[inline]
+    fn key_cs(&self, s: f64, sin_b: f64, cos_b: f64) -> f64 {
+        if self.roll.0 == 0.0 {
+            sin_b
+        } else {
             sin_b * self.roll.1 - s * cos_b * self.roll.0
         }
     }
@@ -140,6 +154,8 @@ struct ProfPt {
     /// shading says nothing) and its noise variance, for the fusion.
     slope: f64,
     slope_var: f64,
+    /// Depth variance from a cross-track tilt the inversion did not see (see `integrate`).
+    tilt_var: f64,
 }
 
 /// The streaming shape-from-shading reconstructor.
@@ -153,10 +169,15 @@ pub struct Reconstructor {
     warm: bool,
     stats: ReconStats,
     dec: [Vec<f32>; 2],
+    /// Per side and decimated sample: `sin β` over the flat bed through the nadir anchor
+    /// (`v0 / r`) and its pattern key, worked out once per ping for the learner, the
+    /// flat-bed prediction and the albedo normalisation.
+    flat: [Vec<(f64, f64)>; 2],
     /// Decimated intensities smoothed along range, for the inversion.
     sm: [Vec<f32>; 2],
     scratch: Vec<f32>,
-    prof: Vec<ProfPt>,
+    /// Per side: the integrated profile.
+    prof: [Vec<ProfPt>; 2],
     /// Smoothing scratch.
     tbar: Vec<f64>,
     prefix: Vec<(f64, u32)>,
@@ -201,9 +222,10 @@ impl Reconstructor {
             warm: false,
             stats: ReconStats::default(),
             dec: [Vec::new(), Vec::new()],
+            flat: [Vec::new(), Vec::new()],
             sm: [Vec::new(), Vec::new()],
             scratch: Vec::new(),
-            prof: Vec::new(),
+            prof: [Vec::new(), Vec::new()],
             tbar: Vec::new(),
             prefix: Vec::new(),
             qbuf: Vec::new(),
@@ -414,9 +436,11 @@ impl Reconstructor {
                 })
                 .min_by(|a, b| a.ground_range.total_cmp(&b.ground_range))
         };
+        let mut nadir_between = (0.0, 0.0);
         let between = match (side_anchor(Side::Port), side_anchor(Side::Starboard)) {
             (Some(p), Some(s)) => {
                 let w = p.ground_range + s.ground_range;
+                nadir_between = (p.ground_range, s.ground_range);
                 Some((p.depth * s.ground_range + s.depth * p.ground_range) / w)
             }
             _ => None,
@@ -518,7 +542,21 @@ impl Reconstructor {
             r0,
             dr,
             wc_end: [fr[0].unwrap_or(v0).max(v0), fr[1].unwrap_or(v0).max(v0)],
+            nadir_between: if between.is_some() && v_alt.is_some() {
+                nadir_between
+            } else {
+                (0.0, 0.0)
+            },
         };
+        for side in 0..2 {
+            let s = if side == 0 { -1.0 } else { 1.0 };
+            let flat = &mut self.flat[side];
+            flat.clear();
+            flat.extend((0..self.dec[side].len()).map(|k| {
+                let sin_b = g.v0 / (g.r0 + (k as f64 + 0.5) * g.dr);
+                (sin_b, g.key(s, sin_b))
+            }));
+        }
         if first {
             self.learn(&g, Learn::Online);
         }
@@ -529,16 +567,14 @@ impl Reconstructor {
     /// `end`: close the ping (age and refit), else the caller refits after a pass.
     fn learn(&mut self, g: &PingGeom, what: Learn) {
         for side in 0..2 {
-            let s = if side == 0 { -1.0 } else { 1.0 };
             let ti = self.table_of(side);
             let (p, gain) = (&mut self.patterns[ti], &mut self.gains[ti]);
-            for (k, &i) in self.dec[side].iter().enumerate() {
+            for (k, (&i, &(sin_b, beta))) in self.dec[side].iter().zip(&self.flat[side]).enumerate()
+            {
                 let r = g.r0 + (k as f64 + 0.5) * g.dr;
                 if r <= g.wc_end[side] || !i.is_finite() {
                     continue;
                 }
-                let sin_b = g.v0 / r;
-                let beta = g.key(s, sin_b);
                 let y = i as f64 / (sin_b * g.cos_p).max(1e-3);
                 let phi = p.value(beta).filter(|v| *v > 0.0);
                 // (The tables are refitted only at the end of a ping or pass.)

@@ -2,8 +2,7 @@
 //! profile integrated outward from the nadir anchor (with DVL-anchor gain calibration), the
 //! noise variance of each point, and georeferencing into the local frame.
 
-use super::geometry::{slope_from_shading, step_to_range};
-use super::{fuse, Anchor, PingGeom, ProfPt, Reconstructor, Side};
+use super::{fuse, Anchor, PingGeom, Reconstructor, Side};
 use crate::nav::Pose;
 use crate::points::DepthPoint;
 use crate::sonar::Ping;
@@ -22,7 +21,7 @@ impl Reconstructor {
     ) {
         self.stats.pings_used += 1;
         let t = ping.t_us as f64 * 1e-6;
-        let var0 = self.cfg.anchor_std.powi(2);
+        let mut var0 = self.cfg.anchor_std.powi(2);
         let growth = self.cfg.noise_growth;
         let shadow_var = self.cfg.shadow_std.powi(2);
         let tan_max2 = self.cfg.max_slope_deg.to_radians().tan().powi(2);
@@ -31,15 +30,6 @@ impl Reconstructor {
         } else {
             0.0
         };
-        // The nadir point itself.
-        out.push(DepthPoint {
-            x: g.sx + g.v0 * g.sin_p * g.fwd.0,
-            y: g.sy + g.v0 * g.sin_p * g.fwd.1,
-            depth: g.sz + g.v0 * g.cos_p,
-            noise_var: Some(var0),
-            t: Some(t),
-        });
-        self.stats.points += 1;
         // What this ping adds to the relief statistics, then the prior for its profiles.
         let foot = |side: Side| {
             anchors
@@ -58,12 +48,24 @@ impl Reconstructor {
         self.dvl_seen |= !anchors.is_empty();
         let prior = self.relief_prior();
         self.cur_prior = prior;
+        // Between the DVL footprints the bed is not a straight line: the nadir depth
+        // interpolated there is off by the relief the prior expects between them.
+        var0 += bridge_var(prior, g.nadir_between.0, g.nadir_between.1);
+        // The nadir point itself.
+        out.push(DepthPoint {
+            x: g.sx + g.v0 * g.sin_p * g.fwd.0,
+            y: g.sy + g.v0 * g.sin_p * g.fwd.1,
+            depth: g.sz + g.v0 * g.cos_p,
+            noise_var: Some(var0),
+            t: Some(t),
+        });
+        self.stats.points += 1;
         for si in 0..2 {
             self.smooth_shading(si, g);
         }
+        let mut gains = [1.0f64; 2];
         for side in [Side::Port, Side::Starboard] {
             let si = side as usize;
-            let s = side.sign();
             let mine = || {
                 anchors.iter().filter(move |a| {
                     a.side == side && a.ground_range > 0.0 && a.depth.is_finite() && a.std > 0.0
@@ -73,12 +75,11 @@ impl Reconstructor {
             // the profile passes through the farthest one (a gain error bends the whole
             // profile, most near nadir, so a straight-line correction would not do), then
             // take out what is left at each anchor with a piecewise-linear correction.
-            let mut gain = 1.0;
             if let Some(far) = mine().max_by(|a, b| a.ground_range.total_cmp(&b.ground_range)) {
                 // The first (linearised) pass only: its depth is monotonic in the gain.
                 let miss = |me: &mut Self, gain: f64| {
                     me.integrate_pass(si, g, gain, false);
-                    me.profile_depth_at(g, far.ground_range)
+                    me.profile_depth_at(si, g, far.ground_range)
                         .map(|z| z - far.depth)
                 };
                 // Depth at the anchor rises with the gain: bisect on log(gain).
@@ -93,15 +94,19 @@ impl Reconstructor {
                                 None => break,
                             }
                         }
-                        gain = (0.5 * (lo + hi)).exp();
+                        gains[si] = (0.5 * (lo + hi)).exp();
                     }
                 }
             }
-            self.integrate(si, g, gain, true);
+        }
+        self.integrate_both(g, gains);
+        for side in [Side::Port, Side::Starboard] {
+            let si = side as usize;
+            let s = side.sign();
             // Fuse: shading slopes + nadir + this side's anchors + the relief prior.
             let z0 = g.sz + g.v0 * g.cos_p;
             self.obs.clear();
-            self.obs.extend(self.prof.iter().map(|p| fuse::Obs {
+            self.obs.extend(self.prof[si].iter().map(|p| fuse::Obs {
                 u: p.u,
                 slope: p.slope,
                 slope_var: p.slope_var,
@@ -123,8 +128,7 @@ impl Reconstructor {
             // sample) and the fusion, with the wide `regional_slope_no_dvl_deg` prior, says
             // only how uncertain they are.
             let fused_depth = self.dvl_seen;
-            for ((p, o), &(dz, zvar)) in self
-                .prof
+            for ((p, o), &(dz, zvar)) in self.prof[si]
                 .iter()
                 .zip(&self.obs)
                 .zip(&self.fused)
@@ -140,7 +144,7 @@ impl Reconstructor {
                     p.v
                 };
                 let slope2 = (p.tan_a * p.tan_a).min(tan_max2);
-                let mut var = zvar + pos_var * slope2 + (growth * u).powi(2);
+                let mut var = zvar + pos_var * slope2 + (growth * u).powi(2) + p.tilt_var;
                 if p.after_shadow {
                     var += shadow_var;
                 }
@@ -174,36 +178,29 @@ impl Reconstructor {
     }
 
     /// Depth of the current profile at ground range `u`, linearly interpolated.
-    fn profile_depth_at(&self, g: &PingGeom, u: f64) -> Option<f64> {
-        let j = self.prof.partition_point(|p| p.u < u);
-        if j == 0 || j >= self.prof.len() {
+    fn profile_depth_at(&self, si: usize, g: &PingGeom, u: f64) -> Option<f64> {
+        let prof = &self.prof[si];
+        let j = prof.partition_point(|p| p.u < u);
+        if j == 0 || j >= prof.len() {
             return None;
         }
-        let (p, q) = (self.prof[j - 1], self.prof[j]);
+        let (p, q) = (prof[j - 1], prof[j]);
         let f = (u - p.u) / (q.u - p.u).max(1e-9);
         Some(g.sz + (p.v + (q.v - p.v) * f) * g.cos_p)
-    }
-
-    /// Integrate side `si` outward from the nadir anchor into `self.prof`, the shading
-    /// divided by `gain`. `count`: record sample statistics (the final pass only).
-    fn integrate(&mut self, si: usize, g: &PingGeom, gain: f64, count: bool) {
-        self.integrate_pass(si, g, gain, count);
     }
 
     /// Smooth side `si` along range against speckle, as the ratio `q` of intensity to its
     /// flat-bed prediction (nearly constant, so a moving mean does not bend it the way it
     /// would bend the steep raw intensity near nadir); `self.sm` = smoothed q × prediction.
     fn smooth_shading(&mut self, si: usize, g: &PingGeom) {
-        let s = if si == 0 { -1.0 } else { 1.0 };
         let ti = self.table_of(si);
         let (pat, rgain) = (&self.patterns[ti], &self.gains[ti]);
         self.qbuf.clear();
         self.pred.clear();
-        for (k, &i) in self.dec[si].iter().enumerate() {
+        for (k, (&i, &(sin_b, key))) in self.dec[si].iter().zip(&self.flat[si]).enumerate() {
             let r = g.r0 + (k as f64 + 0.5) * g.dr;
-            let sin_b = g.v0 / r;
             let pred = if r > g.wc_end[si] && sin_b < 1.0 {
-                pat.value(g.key(s, sin_b))
+                pat.value(key)
                     .filter(|p| *p > 0.0)
                     .map(|p| p * rgain.value(r) * sin_b * g.cos_p)
                     .unwrap_or(f64::NAN)
@@ -214,7 +211,7 @@ impl Reconstructor {
             self.qbuf.push(i as f64 / pred);
         }
         self.estimate_shading_noise(si);
-        self.normalise_albedo(si, g);
+        self.normalise_albedo(si);
         smooth_f64(
             &self.qbuf,
             self.cfg.smooth_samples / 2,
@@ -236,8 +233,8 @@ impl Reconstructor {
     /// at the same range over the last `albedo_window_pings`: slow reflectivity variation
     /// seen the same way ping after ping is albedo, not a slope (the learned pattern only
     /// takes out the mean over the whole record, shared by both sides).
-    fn normalise_albedo(&mut self, si: usize, g: &PingGeom) {
-        let (r0, dr, v0) = (g.r0, g.dr, g.v0);
+    fn normalise_albedo(&mut self, si: usize) {
+        let flat = &self.flat[si];
         let (w, hp) = (self.cfg.albedo_window_pings, self.cfg.albedo_highpass);
         self.qdev[si].clear();
         self.qdev[si].resize(self.qbuf.len(), 0.0);
@@ -261,8 +258,7 @@ impl Reconstructor {
                 // Near nadir the shading is well anchored and little affected (the albedo
                 // error integrates as tan β·Δu); far out it is all that is wrong: ramp the
                 // fraction with 1 − sin β.
-                let r = r0 + (k as f64 + 0.5) * dr;
-                let f = (hp * (1.0 - (v0 / r).min(1.0))).min(1.0);
+                let f = (hp * (1.0 - flat[k].0.min(1.0))).min(1.0);
                 // Bounded: reflectivity varies by tens of percent; a mean beyond that is a
                 // shadow or a bright face passing through the window, not albedo.
                 let m = (a.0 / a.1 - 1.0).clamp(-ALBEDO_MAX, ALBEDO_MAX);
@@ -295,160 +291,22 @@ impl Reconstructor {
             };
         }
     }
-
-    fn integrate_pass(&mut self, si: usize, g: &PingGeom, gain: f64, count: bool) {
-        let cfg = &self.cfg;
-        let s = if si == 0 { -1.0 } else { 1.0 };
-        let ti = self.table_of(si);
-        let (pat, rgain) = (&self.patterns[ti], &self.gains[ti]);
-        let floor = cfg.pattern_floor * pat.peak();
-        let sin_cone = cfg.nadir_cone_deg.to_radians().sin();
-        let tan_max = cfg.max_slope_deg.to_radians().tan();
-        let max_u = if cfg.max_ground_range > 0.0 {
-            cfg.max_ground_range
-        } else {
-            f64::INFINITY
-        };
-        let (mut water, mut shadow, mut beyond) = (0u64, 0u64, 0u64);
-        self.prof.clear();
-        let (mut u, mut v) = (0.0f64, g.v0);
-        let (mut sa, mut ca) = (0.0f64, 1.0f64);
-        let mut after_shadow = false;
-        let prior_var = cfg.slope_prior_deg.to_radians().tan().powi(2);
-        let qnoise = if self.qnoise[si].is_finite() {
-            self.qnoise[si]
-        } else {
-            0.0
-        };
-        let corr = cfg.smooth_samples as f64;
-        // Reflectivity error coherent over `albedo_length`: as white noise per sample, its
-        // variance times 2L/Δu.
-        let albedo_var = cfg.albedo_std * cfg.albedo_std;
-        let albedo_white = albedo_var * 2.0 * cfg.albedo_length;
-        let feedback = cfg.depression_feedback;
-        let relief = self.cur_prior;
-        // Running mean of the slope over ~2 m: the even non-linear term of the inversion.
-        let keep_t = (-g.dr / 2.0).exp();
-        let mut t_smooth = 0.0f64;
-        let dec = &self.sm[si];
-        for (k, &i) in dec.iter().enumerate() {
-            let r = g.r0 + (k as f64 + 0.5) * g.dr;
-            if r <= g.v0 {
-                water += 1;
-                continue;
-            }
-            // Depression of this sample's bed point, from the depth reached so far (the
-            // beam pattern there matters as much as the slope), but held within
-            // `depression_feedback` of the flat bed through the nadir anchor: the error of a
-            // point too high makes it look more grazing, its shading then reads as an even
-            // steeper rise, and on textured real beds that feedback runs away.
-            let (va, vb) = (g.v0 * (1.0 - feedback), g.v0 * (1.0 + feedback));
-            // max/min, not clamp: fuzzed geometry (a negative range start) must not panic.
-            let v_ref = v.max(va.min(vb)).min(va.max(vb));
-            let sin_b = (v_ref / r).min(1.0);
-            let cos_b = (1.0 - sin_b * sin_b).sqrt();
-            let mut lit = r > g.wc_end[si];
-            if !lit {
-                water += 1;
-            }
-            let (mut m_slope, mut m_var, mut m_tan2) = (f64::NAN, f64::NAN, 0.0f64);
-            let mut m_model = 0.0f64;
-            if sin_b >= sin_cone {
-                // Near nadir: shading cannot tell slopes apart; continue flat.
-                (sa, ca) = (0.0, 1.0);
-            } else if !i.is_finite() {
-                lit = false; // keep the last slope across a missing sample
-            } else {
-                if let Some(phi) = pat.value(g.key(s, sin_b)).filter(|&p| p > floor && p > 0.0) {
-                    let c = i as f64 / (phi * gain * rgain.value(r));
-                    let c_flat = sin_b * g.cos_p;
-                    if c < cfg.shadow_ratio * c_flat {
-                        // Shadow: the bed is hidden below the grazing ray.
-                        (sa, ca) = (-sin_b, cos_b);
-                        if lit {
-                            shadow += 1;
-                        }
-                        lit = false;
-                        after_shadow = true;
-                    } else {
-                        let tan_b = sin_b / cos_b.max(1e-9);
-                        // Steepest facing slope: α ≤ 88° − β.
-                        let tan_face = face_limit(tan_b);
-                        // Shrink toward flat by the Wiener factor: the shading noise in
-                        // tan α is σq·tan β, ruinous near nadir, mild far out.
-                        let (pv, nv) = (prior_var, (qnoise + albedo_var) * tan_b * tan_b);
-                        let wf = pv / (pv + nv);
-                        let t_raw = slope_from_shading(
-                            c / c_flat,
-                            tan_b,
-                            g.cos_p,
-                            t_smooth,
-                            -tan_max,
-                            tan_max.min(tan_face),
-                        );
-                        let t = wf * t_raw;
-                        // For the fusion: the raw slope (it has its own prior) and its noise
-                        // (white speckle over the smoothing window, coherent reflectivity);
-                        // the white-equivalent of the latter needs the ground step, below.
-                        m_slope = -t_raw;
-                        m_var = qnoise * corr * tan_b * tan_b;
-                        m_tan2 = tan_b * tan_b;
-                        // Model error: the sample was inverted at the depression of
-                        // `v_ref`, the bed may lie elsewhere by δv — the profile's own
-                        // departure beyond the feedback bound, and the local relief the
-                        // prior expects at this range — and a depression error δv reads as
-                        // a slope error of about (1 + γ)·δv/u: 1 from cos θ ≈ sin β, γ the
-                        // learned pattern's log-slope in sin β (the same error a point too
-                        // high feeds back, see `depression_feedback`).
-                        let gam = pat.log_slope(g.key(s, sin_b)).clamp(-3.0, 3.0);
-                        let uu = u.max(g.dr);
-                        let dv2 = (v - v_ref).powi(2) + 2.0 * relief.slope_var * relief.length * uu;
-                        m_model = (1.0 + gam).powi(2) * dv2 / (uu * uu);
-                        t_smooth = keep_t * t_smooth + (1.0 - keep_t) * t;
-                        ca = 1.0 / (1.0 + t * t).sqrt();
-                        sa = t * ca;
-                    }
-                } // else a beam null: keep the last slope
-            }
-            let u_before = u;
-            (u, v) = step_to_range(u, v, sa, ca, r);
-            if u > max_u {
-                beyond += (dec.len() - k) as u64;
-                break;
-            }
-            let nq = qnoise * corr + albedo_white / (u - u_before).max(0.02);
-            if m_var.is_finite() {
-                // The model error follows the bed's height off `v_ref`, which changes
-                // slowly: coherent over a quarter of the range (at least the relief's
-                // correlation length), as white noise its variance times 2·Lc/Δu. (Half
-                // the range did better on the terrain set but took the simulator paper
-                // site's whole-swath RMSE from 1.90 to 2.00 m, its bound.)
-                let white = 2.0 * relief.length.max(0.25 * u) / (u - u_before).max(0.02);
-                m_var = nq * m_tan2 + m_model * white;
-            }
-            self.prof.push(ProfPt {
-                u,
-                v,
-                tan_a: sa / ca.max(1e-6),
-                lit,
-                after_shadow,
-                slope: m_slope,
-                slope_var: m_var,
-            });
-        }
-        if count {
-            self.stats.samples_water_column += water;
-            self.stats.samples_shadow += shadow;
-            self.stats.samples_beyond_range += beyond;
-        }
-    }
 }
 
-/// Steepest slope that can face a sonar seen at depression `tan β`: α ≤ 88° − β.
-fn face_limit(tan_b: f64) -> f64 {
-    // tan 88°.
-    const T88: f64 = 28.636_253_282_915_604;
-    (T88 - tan_b) / (1.0 + T88 * tan_b)
+/// Variance of a bed's departure, at the point `p` from one end and `q` from the other,
+/// from the straight line between two depths: the local relief of `prior` as an integrated
+/// Ornstein–Uhlenbeck process, whose increments over a lag ℓ have variance
+/// `γ(ℓ) = 2σ_s²L²(ℓ/L − 1 + e^(−ℓ/L))` (the regional slope is a straight line, taken out
+/// exactly). For a process with stationary increments the departure at the point is
+/// `(q·γ(p) + p·γ(q) − p·q·γ(p+q)/(p+q)) / (p+q)` (0 at either end).
+fn bridge_var(prior: fuse::ReliefPrior, p: f64, q: f64) -> f64 {
+    let l = prior.length.max(0.05);
+    let gamma = |d: f64| 2.0 * prior.slope_var * l * l * (d / l - 1.0 + (-d / l).exp());
+    let w = p + q;
+    if !(p > 0.0 && q > 0.0 && w.is_finite()) {
+        return 0.0;
+    }
+    ((q * gamma(p) + p * gamma(q) - p * q * gamma(w) / w) / w).max(0.0)
 }
 
 /// Centred moving mean of the finite values within ±`half` (NaN where there are none);
@@ -474,5 +332,38 @@ fn smooth_f64(src: &[f64], half: usize, pre: &mut Vec<(f64, u32)>, out: &mut Vec
         } else {
             f64::NAN
         });
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn prior(slope_var: f64, length: f64) -> fuse::ReliefPrior {
+        fuse::ReliefPrior {
+            slope_var,
+            length,
+            regional_var: 0.01,
+        }
+    }
+
+    #[test]
+    fn the_bridge_between_two_footprints_is_certain_at_them_and_brownian_far_apart() {
+        let p = prior(0.04, 2.0);
+        assert_eq!(bridge_var(p, 0.0, 4.0), 0.0);
+        assert!(bridge_var(p, 1e-9, 4.0) < 1e-9);
+        assert!((bridge_var(p, 1.5, 3.0) - bridge_var(p, 3.0, 1.5)).abs() < 1e-12);
+        // Far apart against L the relief is a random walk of diffusion 2σ²L: a Brownian
+        // bridge, variance 2σ²L·p·q/(p+q).
+        let (a, b) = (400.0, 600.0);
+        let want = 2.0 * 0.04 * 2.0 * a * b / (a + b);
+        assert!((bridge_var(p, a, b) / want - 1.0).abs() < 0.01);
+        // Well inside L the slope hardly changes between the footprints: the straight line
+        // is nearly right (an order below the random walk's figure).
+        let near = bridge_var(p, 0.2, 0.2);
+        assert!(near > 0.0 && near < 0.1 * 2.0 * 0.04 * 2.0 * 0.1, "{near}");
+        // Bad geometry gives nothing rather than a NaN.
+        assert_eq!(bridge_var(p, f64::NAN, 1.0), 0.0);
+        assert_eq!(bridge_var(p, 1.0, f64::INFINITY), 0.0);
     }
 }
