@@ -6,7 +6,7 @@ use criterion::{criterion_group, criterion_main, BatchSize, Criterion};
 
 use bathyplan::gp::example::{example_points, sonar_points, Swath, Track};
 use bathyplan::gp::learn::{learn, LearnOptions};
-use bathyplan::gp::{DepthMap, Hyper, MapConfig, TrainingSet};
+use bathyplan::gp::{DepthMap, Hyper, MapConfig, MapMethod, TrainingSet};
 use bathyplan::grid::Grid;
 use bathyplan::lakebed::Lakebed;
 
@@ -70,17 +70,36 @@ fn benches(c: &mut Criterion) {
     let cfg = MapConfig::default();
     let pts = points_20k();
     println!("map_5000_cells: {} points", pts.len());
-    cpu_figure(
-        "map_5000_cells_from_20k_points",
-        7,
-        || (),
-        |_| {
-            let mut m = DepthMap::new(grid, hyper(), &cfg).unwrap();
-            m.insert(&pts);
-            m.refresh().unwrap();
+    // The default method, and the other one for comparison.
+    let local = MapConfig {
+        method: MapMethod::Local,
+        ..cfg.clone()
+    };
+    let inducing = MapConfig {
+        method: MapMethod::Inducing,
+        ..cfg.clone()
+    };
+    for (name, c) in [("", &cfg), ("_local", &local), ("_inducing", &inducing)] {
+        let mut m = DepthMap::new(grid, hyper(), c).unwrap();
+        m.insert(&pts);
+        m.refresh().unwrap();
+        println!(
+            "map_5000_cells{name}: inducing grid {}, total variance {:.5} m⁴",
+            m.uses_inducing(),
             m.total_variance()
-        },
-    );
+        );
+        cpu_figure(
+            &format!("map_5000_cells_from_20k_points{name}"),
+            7,
+            || (),
+            |_| {
+                let mut m = DepthMap::new(grid, hyper(), c).unwrap();
+                m.insert(&pts);
+                m.refresh().unwrap();
+                m.total_variance()
+            },
+        );
+    }
     c.bench_function("map_5000_cells_from_20k_points", |b| {
         b.iter(|| {
             let mut m = DepthMap::new(grid, hyper(), &cfg).unwrap();
@@ -112,15 +131,20 @@ fn benches(c: &mut Criterion) {
         let s = m.refresh().unwrap();
         println!("refresh_after_transect: {} points, {s:?}", transect.len());
     }
-    cpu_figure(
-        "refresh_after_one_100m_transect",
-        7,
-        || base.clone(),
-        |mut m| {
-            m.insert(&transect);
-            m.refresh().unwrap()
-        },
-    );
+    for (name, c) in [("", &cfg), ("_local", &local), ("_inducing", &inducing)] {
+        let mut base = DepthMap::new(grid, hyper(), c).unwrap();
+        base.insert(&example_points(1));
+        base.refresh().unwrap();
+        cpu_figure(
+            &format!("refresh_after_one_100m_transect{name}"),
+            7,
+            || base.clone(),
+            |mut m| {
+                m.insert(&transect);
+                m.refresh().unwrap()
+            },
+        );
+    }
     c.bench_function("refresh_after_one_100m_transect", |b| {
         b.iter_batched(
             || base.clone(),

@@ -2,10 +2,30 @@
 
 use serde::{Deserialize, Serialize};
 
+/// How the map computes its plain (first) pass.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum MapMethod {
+    /// Inducing values on a grid of `inducing_spacing` length scales over the map (one dense
+    /// solve on the raw points, `gp::gridgp`); maps whose grid would exceed
+    /// `inducing_max_nodes` use the local method instead.
+    Inducing,
+    /// Local GPs on the `neighbours` nearest bins of each tile.
+    Local,
+}
+
 /// Settings of the `[map]` section; every field has a default.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct MapConfig {
+    /// How the plain pass is computed (an augmented second pass is always local).
+    pub method: MapMethod,
+    /// Inducing-grid node spacing, length scales per axis.
+    pub inducing_spacing: f64,
+    /// How far the inducing grid reaches beyond the map, length scales.
+    pub inducing_margin: f64,
+    /// Largest inducing grid (nodes) the map solves densely; larger maps use the local method.
+    pub inducing_max_nodes: usize,
     /// Points per local neighbourhood (the `--neighbours` default).
     pub neighbours: usize,
     /// Side of the finest square bins points are kept in, metres: the map's memory of the
@@ -55,6 +75,10 @@ pub struct MapConfig {
 impl Default for MapConfig {
     fn default() -> Self {
         MapConfig {
+            method: MapMethod::Inducing,
+            inducing_spacing: 0.55,
+            inducing_margin: 2.0,
+            inducing_max_nodes: 1500,
             neighbours: 100,
             bin_size: 0.5,
             bin_length_scales: 0.25,
@@ -92,6 +116,24 @@ impl MapConfig {
             return Err(format!(
                 "map.neighbours = {}: need at least 4",
                 self.neighbours
+            ));
+        }
+        if !(self.inducing_spacing > 0.0 && self.inducing_spacing <= 1.0) {
+            return Err(format!(
+                "map.inducing_spacing = {}: must be in (0, 1] length scales",
+                self.inducing_spacing
+            ));
+        }
+        if !(self.inducing_margin.is_finite() && self.inducing_margin >= 0.0) {
+            return Err(format!(
+                "map.inducing_margin = {}: must be a number ≥ 0",
+                self.inducing_margin
+            ));
+        }
+        if !(1..=20_000).contains(&self.inducing_max_nodes) {
+            return Err(format!(
+                "map.inducing_max_nodes = {}: must be in 1..=20000 (a dense solve)",
+                self.inducing_max_nodes
             ));
         }
         pos(self.bin_size, "bin_size")?;

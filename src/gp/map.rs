@@ -1,11 +1,15 @@
-//! The incremental [`DepthMap`]: depth points are binned as they arrive, grid tiles near new
-//! data are marked dirty, and [`DepthMap::refresh`] recomputes only those tiles with the
-//! local GP. Pure computation (no I/O, no clock); tiles are spread over `threads` scoped
-//! threads, each writing only its own cells, so the result is bit-identical to a serial run.
-//! `Send`, so the daemon can own one on its worker thread.
+//! The incremental [`DepthMap`]: depth points are binned as they arrive and, with
+//! `map.method = "inducing"`, added to an inducing grid (`gp::gridgp`) whose sums take each
+//! point in `O(1)`; [`DepthMap::refresh`] then re-solves that grid (one dense solve over the
+//! map, only when points arrived). With the local method (or a map too large for one dense
+//! solve, `map.inducing_max_nodes`) grid tiles near new data are marked dirty and only those
+//! are recomputed with the local GP. Pure computation (no I/O, no clock); tiles are spread
+//! over `threads` scoped threads, each writing only its own cells, so the result is
+//! bit-identical to a serial run. `Send`, so the daemon can own one on its worker thread.
 
 use super::bins::Bins;
-use super::config::MapConfig;
+use super::config::{MapConfig, MapMethod};
+use super::gridgp::{GridGp, Window};
 use super::hyper::Hyper;
 use super::local::{CellPrediction, LocalGp};
 use super::GpError;
@@ -68,6 +72,13 @@ pub struct DepthMap {
     tile_wide: Vec<bool>,
     map: GridMap,
     dropped: u64,
+    /// The plain pass's inducing grid (`map.method = "inducing"`, small enough for a dense
+    /// solve), holding every accepted point.
+    inducing: Option<GridGp>,
+    /// Noise variance of points without their own, for the inducing grid (first pass's σn²).
+    inducing_noise: f64,
+    /// Points entered the inducing grid since the last refresh.
+    inducing_dirty: bool,
 }
 
 impl DepthMap {
@@ -122,6 +133,27 @@ impl DepthMap {
         let factor = ((cfg.bin_length_scales * lmin / cfg.bin_size).floor() as i64).max(1);
         let tile = ((side / grid.res).round() as usize).max(1);
         let (ntx, nty) = (grid.nx.div_ceil(tile), grid.ny.div_ceil(tile));
+        let first = plain.as_ref().unwrap_or(&hyper);
+        let inducing = match cfg.method {
+            MapMethod::Local => None,
+            MapMethod::Inducing => {
+                let bounds = (grid.xmin, grid.ymin, grid.xmax(), grid.ymax());
+                let ls = [first.length_scales[0], first.length_scales[1]];
+                let (s, m) = (cfg.inducing_spacing, cfg.inducing_margin);
+                let nodes = super::gridgp::node_count(ls, bounds, s, m);
+                if nodes <= cfg.inducing_max_nodes {
+                    Some(GridGp::new(first, bounds, s, m)?)
+                } else {
+                    tracing::info!(
+                        nodes,
+                        max = cfg.inducing_max_nodes,
+                        "inducing grid too large for a dense solve: the map uses local GPs"
+                    );
+                    None
+                }
+            }
+        };
+        let inducing_noise = first.noise_std.powi(2);
         let prior = CellPrediction {
             a: 0.0,
             w: 1.0,
@@ -159,7 +191,16 @@ impl DepthMap {
             },
             hyper,
             plain,
+            inducing,
+            inducing_noise,
+            inducing_dirty: false,
         })
+    }
+
+    /// Whether the plain pass uses the inducing grid (`map.method = "inducing"` and the grid
+    /// within `map.inducing_max_nodes`).
+    pub fn uses_inducing(&self) -> bool {
+        self.inducing.is_some()
     }
 
     pub fn grid(&self) -> &Grid {
@@ -208,6 +249,17 @@ impl DepthMap {
         m.fine = std::mem::replace(&mut self.fine, Bins::new(1.0));
         m.bins = m.fine.coarsened(m.factor);
         m.dropped = self.dropped;
+        // The raw points are gone: the inducing grid is rebuilt from the finest bins (each at
+        // its centroid with the noise of its mean), close to the raw points while
+        // `map.bin_size` is small against the length scale.
+        if let Some(g) = &mut m.inducing {
+            for b in m.fine.iter() {
+                let (x, y) = b.centroid();
+                let (scale, fixed) = b.noise();
+                g.add(x, y, b.mean_depth(), m.inducing_noise * scale + fixed);
+            }
+            m.inducing_dirty = true;
+        }
         *self = m;
         Ok(())
     }
@@ -226,6 +278,15 @@ impl DepthMap {
             }
             let (i, j) = self.fine.key(p.x, p.y);
             self.fine.add_keyed((i, j), p);
+            if let Some(g) = &mut self.inducing {
+                g.add(
+                    p.x,
+                    p.y,
+                    p.depth,
+                    p.noise_var.unwrap_or(self.inducing_noise),
+                );
+                self.inducing_dirty = true;
+            }
             let f = self.factor;
             self.bins.add_keyed((i.div_euclid(f), j.div_euclid(f)), p);
             accepted += 1;
@@ -333,13 +394,106 @@ impl DepthMap {
         let all = self.all_dirty
             || self.bins.len() <= self.neighbours
             || self.bins_at_refresh <= self.neighbours;
+        let prior_mean = self.bins.mean_depth();
+        let training = if self.inducing.is_some() {
+            self.refresh_inducing(&mut stats)?;
+            self.bins.take_changed();
+            // The augmented pass takes every bin.
+            self.plain.as_ref().map(|_| self.bins.keyed_training().0)
+        } else {
+            self.refresh_local(all, &mut stats)?
+        };
+
+        if let Some(mut aug) = training {
+            // z̄: the first-pass mean, at bins by bilinear interpolation and at cell centres.
+            let zc: Vec<f64> = self.first.iter().map(|c| c.mean(prior_mean)).collect();
+            for p in aug.inputs.iter_mut() {
+                p[2] = bilinear(&self.grid, &zc, p[0], p[1]);
+            }
+            // The inducing first pass is global, so z̄ may change anywhere.
+            let dirty2 = if self.inducing.is_some() {
+                vec![true; self.touched.len()]
+            } else {
+                let tile_m = self.tile as f64 * self.grid.res;
+                let (rx, ry) = self.influence_m(true);
+                let w = ((rx / tile_m).ceil() as usize, (ry / tile_m).ceil() as usize);
+                self.dirty_tiles((2 * w.0 + 1, 2 * w.1 + 1), all)
+            };
+            let local2 = LocalGp::new(&self.hyper, aug, self.neighbours, self.radius)?
+                .with_thinning(self.thin)
+                .part_of(self.bins.len());
+            let (t, c, _) = self.run_pass(&local2, &dirty2, |k| zc[k], None)?;
+            stats.tiles = t;
+            stats.cells = c;
+        }
+        let fin = if self.plain.is_some() {
+            &self.second
+        } else {
+            &self.first
+        };
+        for (k, c) in fin.iter().enumerate() {
+            self.map.depth[k] = c.mean(prior_mean);
+            self.map.variance[k] = c.variance;
+        }
+        self.touched.iter_mut().for_each(|t| *t = false);
+        self.all_dirty = false;
+        self.bins_at_refresh = self.bins.len();
+        tracing::debug!(?stats, "depth map refreshed");
+        Ok(stats)
+    }
+
+    /// The plain pass on the inducing grid: one dense solve over the map when points arrived
+    /// since the last refresh (the prediction is global, so every cell is recomputed).
+    fn refresh_inducing(&mut self, stats: &mut RefreshStats) -> Result<(), GpError> {
+        let Some(gp) = &self.inducing else {
+            return Ok(());
+        };
+        if !(self.inducing_dirty || self.all_dirty) {
+            stats.reused = 1;
+            return Ok(());
+        }
+        let n = *gp.nodes();
+        let win = Window {
+            i0: 0,
+            i1: n.nx,
+            j0: 0,
+            j1: n.ny,
+        };
+        // Below ~1,000 nodes a second thread costs more CPU than it saves (measured on the
+        // 5,000-cell benchmark map: 21 ms against 14 ms CPU per refresh at 528 nodes).
+        let threads = if win.len() < 1000 { 1 } else { self.threads };
+        let sol = gp.solve(win, threads)?;
+        let g = self.grid;
+        let xs: Vec<f64> = (0..g.nx).map(|i| g.centre(i, 0).0).collect();
+        let ys: Vec<f64> = (0..g.ny).map(|j| g.centre(0, j).1).collect();
+        let pred = gp.predict(&sol, &xs, &ys);
+        if pred
+            .iter()
+            .any(|p| !(p.a.is_finite() && p.w.is_finite() && p.variance.is_finite()))
+        {
+            return Err(GpError::NonFinite("map prediction"));
+        }
+        // predict's order (q·nx + p) is the grid's.
+        self.first = pred;
+        self.inducing_dirty = false;
+        stats.tiles = 1;
+        stats.cells = g.len();
+        Ok(())
+    }
+
+    /// The plain pass with local GPs over the dirty tiles; returns the training set the
+    /// augmented pass needs (augmented maps only).
+    fn refresh_local(
+        &mut self,
+        all: bool,
+        stats: &mut RefreshStats,
+    ) -> Result<Option<super::data::TrainingSet>, GpError> {
         let tile_m = self.tile as f64 * self.grid.res;
         let tiles_of =
             |(rx, ry): (f64, f64)| ((rx / tile_m).ceil() as usize, (ry / tile_m).ceil() as usize);
         let (rx, ry) = self.influence_m(true);
         let reach = tiles_of(self.influence_m(false));
         let wide_reach = tiles_of((rx, ry));
-        let prior_mean = self.bins.mean_depth();
         let first_hyper = self.plain.clone().unwrap_or_else(|| self.hyper.clone());
         // A tile is dirty when new points lie within its reach: the plain one, or the wide
         // one for tiles whose neighbourhood widened (and for augmented maps throughout).
@@ -365,7 +519,8 @@ impl DepthMap {
             keys: &keys,
             changed: &changed,
         };
-        let local = LocalGp::new(&first_hyper, training.clone(), self.neighbours, self.radius)?
+        let aug = self.plain.as_ref().map(|_| training.clone());
+        let local = LocalGp::new(&first_hyper, training, self.neighbours, self.radius)?
             .with_thinning(self.thin)
             .part_of(self.bins.len());
         let queries = |_: usize| 0.0;
@@ -373,36 +528,7 @@ impl DepthMap {
         stats.tiles = t;
         stats.cells = c;
         stats.reused = r;
-
-        if self.plain.is_some() {
-            // z̄: the first-pass mean, at bins by bilinear interpolation and at cell centres.
-            let zc: Vec<f64> = self.first.iter().map(|c| c.mean(prior_mean)).collect();
-            let mut aug = training;
-            for p in aug.inputs.iter_mut() {
-                p[2] = bilinear(&self.grid, &zc, p[0], p[1]);
-            }
-            let dirty2 = self.dirty_tiles((2 * wide_reach.0 + 1, 2 * wide_reach.1 + 1), all);
-            let local2 = LocalGp::new(&self.hyper, aug, self.neighbours, self.radius)?
-                .with_thinning(self.thin)
-                .part_of(self.bins.len());
-            let (t, c, _) = self.run_pass(&local2, &dirty2, |k| zc[k], None)?;
-            stats.tiles = t;
-            stats.cells = c;
-        }
-        let fin = if self.plain.is_some() {
-            &self.second
-        } else {
-            &self.first
-        };
-        for (k, c) in fin.iter().enumerate() {
-            self.map.depth[k] = c.mean(prior_mean);
-            self.map.variance[k] = c.variance;
-        }
-        self.touched.iter_mut().for_each(|t| *t = false);
-        self.all_dirty = false;
-        self.bins_at_refresh = self.bins.len();
-        tracing::debug!(?stats, "depth map refreshed");
-        Ok(stats)
+        Ok(aug)
     }
 
     /// Predict every dirty tile: into the first pass's cells when `reuse` is given (and keep
@@ -556,9 +682,11 @@ mod tests {
     use crate::gp::example::{sonar_points, Swath};
     use crate::lakebed::Lakebed;
 
+    /// The local method with small neighbourhoods (its tiling is what these tests exercise).
     fn cfg() -> MapConfig {
         MapConfig {
             neighbours: 40,
+            method: MapMethod::Local,
             ..MapConfig::default()
         }
     }
@@ -631,8 +759,12 @@ mod tests {
             &swath(),
             4,
         );
-        let run = |threads: usize, h: Hyper| {
-            let c = MapConfig { threads, ..cfg() };
+        let run = |threads: usize, h: Hyper, method: MapMethod| {
+            let c = MapConfig {
+                threads,
+                method,
+                ..cfg()
+            };
             let mut m = DepthMap::new(grid, h, &c).unwrap();
             m.insert(&a);
             m.refresh().unwrap();
@@ -640,13 +772,18 @@ mod tests {
             let s = m.refresh().unwrap();
             (m.map().clone(), s)
         };
-        for h in [
-            Hyper::new(1.0, 0.1, vec![3.0, 3.0]),
-            Hyper::new(1.0, 0.1, vec![3.0, 3.0, 1.0]),
+        for (h, method) in [
+            (Hyper::new(1.0, 0.1, vec![3.0, 3.0]), MapMethod::Local),
+            (Hyper::new(1.0, 0.1, vec![3.0, 3.0, 1.0]), MapMethod::Local),
+            (Hyper::new(1.0, 0.1, vec![6.0, 6.0]), MapMethod::Inducing),
+            (
+                Hyper::new(1.0, 0.1, vec![6.0, 6.0, 1.0]),
+                MapMethod::Inducing,
+            ),
         ] {
-            let (serial, s1) = run(1, h.clone());
+            let (serial, s1) = run(1, h.clone(), method);
             for t in [2, 3] {
-                let (par, s2) = run(t, h.clone());
+                let (par, s2) = run(t, h.clone(), method);
                 assert_eq!(s1, s2);
                 assert!(serial
                     .depth
@@ -663,6 +800,80 @@ mod tests {
     }
 
     #[test]
+    fn inducing_map_refreshes_only_after_new_points_and_equals_a_full_recompute() {
+        let grid = Grid::new(0.0, 0.0, 80.0, 40.0, 1.0).unwrap();
+        let h = Hyper::new(1.0, 0.05, vec![6.0, 6.0]);
+        let bed = Lakebed::PaperSite;
+        let a = sonar_points(&bed, &[((0.0, 8.0), (80.0, 8.0))], &swath(), 1);
+        let b = sonar_points(&bed, &[((10.0, 30.0), (75.0, 30.0))], &swath(), 2);
+        let c = MapConfig::default();
+        let mut inc = DepthMap::new(grid, h.clone(), &c).unwrap();
+        assert!(inc.uses_inducing());
+        inc.insert(&a);
+        assert_eq!(inc.refresh().unwrap().cells, grid.len());
+        let before = inc.total_variance();
+        let again = inc.refresh().unwrap();
+        assert_eq!(
+            (again.cells, again.reused),
+            (0, 1),
+            "no new points: {again:?}"
+        );
+        inc.insert(&b);
+        inc.refresh().unwrap();
+        assert!(inc.total_variance() < 0.9 * before);
+        let mut full = DepthMap::new(grid, h, &c).unwrap();
+        full.insert(&a);
+        full.insert(&b);
+        full.refresh().unwrap();
+        assert_eq!(inc.map(), full.map());
+        // Too large for one dense solve: the local method, said so.
+        let small = MapConfig {
+            inducing_max_nodes: 10,
+            ..c
+        };
+        let m = DepthMap::new(grid, inc.hyper().clone(), &small).unwrap();
+        assert!(!m.uses_inducing());
+    }
+
+    #[test]
+    fn re_learned_hyperparameters_rebuild_the_inducing_grid_from_the_bins() {
+        let grid = Grid::new(0.0, 0.0, 60.0, 30.0, 1.0).unwrap();
+        let pts = sonar_points(
+            &Lakebed::PaperSite,
+            &[((0.0, 8.0), (60.0, 8.0)), ((0.0, 22.0), (60.0, 22.0))],
+            &swath(),
+            5,
+        );
+        let (h1, h2) = (
+            Hyper::new(1.0, 0.05, vec![4.0, 4.0]),
+            Hyper::new(1.2, 0.05, vec![8.0, 6.0]),
+        );
+        let c = MapConfig::default();
+        let mut m = DepthMap::new(grid, h1, &c).unwrap();
+        m.insert(&pts);
+        m.refresh().unwrap();
+        m.set_hyper(h2.clone(), None).unwrap();
+        assert!(m.uses_inducing());
+        m.refresh().unwrap();
+        let mut fresh = DepthMap::new(grid, h2, &c).unwrap();
+        fresh.insert(&pts);
+        fresh.refresh().unwrap();
+        // 0.5 m bins against ℓ ≥ 6 m: the rebuilt map is the raw-point map to a few mm.
+        let d = m
+            .map()
+            .depth
+            .iter()
+            .zip(&fresh.map().depth)
+            .map(|(a, b)| (a - b).abs())
+            .fold(0.0, f64::max);
+        let r = m.total_variance() / fresh.total_variance();
+        assert!(
+            d < 0.01 && (r - 1.0).abs() < 0.01,
+            "depth {d}, variance ratio {r}"
+        );
+    }
+
+    #[test]
     fn depth_map_can_move_to_a_worker_thread() {
         fn assert_send<T: Send + 'static>() {}
         assert_send::<DepthMap>();
@@ -671,7 +882,9 @@ mod tests {
     #[test]
     fn non_finite_points_are_dropped_and_counted() {
         let grid = Grid::new(0.0, 0.0, 10.0, 10.0, 1.0).unwrap();
-        let mut m = DepthMap::new(grid, Hyper::new(1.0, 0.1, vec![3.0, 3.0]), &cfg()).unwrap();
+        let c = MapConfig::default();
+        let mut m = DepthMap::new(grid, Hyper::new(1.0, 0.1, vec![3.0, 3.0]), &c).unwrap();
+        assert!(m.uses_inducing());
         let mut bad = DepthPoint::new(1.0, 1.0, 5.0);
         bad.noise_var = Some(f64::NAN);
         let pts = [
@@ -707,25 +920,28 @@ mod tests {
         }
         let plain = Hyper::new(1.5, 0.05, vec![4.0, 4.0]);
         let aug = Hyper::new(1.5, 0.05, vec![4.0, 4.0, 0.8]);
-        let mut m = DepthMap::new_augmented(grid, plain.clone(), aug, &cfg()).unwrap();
-        m.insert(&pts);
-        m.refresh().unwrap();
-        let mean_var = |m: &DepthMap, f: &dyn Fn(f64) -> bool| {
-            let v: Vec<f64> = (0..grid.len())
-                .filter(|&k| f(grid.centre_of(k).0))
-                .map(|k| m.map().variance[k])
-                .collect();
-            v.iter().sum::<f64>() / v.len() as f64
-        };
-        let ridge = |x: f64| (x - 30.0).abs() < 4.0;
-        let flat = |x: f64| (x - 30.0).abs() > 12.0 && (6.0..54.0).contains(&x);
-        let (vr, vf) = (mean_var(&m, &ridge), mean_var(&m, &flat));
-        assert!(vr > 1.5 * vf, "ridge {vr} vs flat {vf}");
-        // The plain kernel cannot tell them apart.
-        let mut p = DepthMap::new(grid, plain, &cfg()).unwrap();
-        p.insert(&pts);
-        p.refresh().unwrap();
-        let (pr, pf) = (mean_var(&p, &ridge), mean_var(&p, &flat));
-        assert!((pr / pf - 1.0).abs() < 0.1, "plain ridge {pr} vs flat {pf}");
+        // Local first pass, and the inducing grid's (the second pass is local either way).
+        for c in [cfg(), MapConfig::default()] {
+            let mut m = DepthMap::new_augmented(grid, plain.clone(), aug.clone(), &c).unwrap();
+            m.insert(&pts);
+            m.refresh().unwrap();
+            let mean_var = |m: &DepthMap, f: &dyn Fn(f64) -> bool| {
+                let v: Vec<f64> = (0..grid.len())
+                    .filter(|&k| f(grid.centre_of(k).0))
+                    .map(|k| m.map().variance[k])
+                    .collect();
+                v.iter().sum::<f64>() / v.len() as f64
+            };
+            let ridge = |x: f64| (x - 30.0).abs() < 4.0;
+            let flat = |x: f64| (x - 30.0).abs() > 12.0 && (6.0..54.0).contains(&x);
+            let (vr, vf) = (mean_var(&m, &ridge), mean_var(&m, &flat));
+            assert!(vr > 1.5 * vf, "ridge {vr} vs flat {vf}");
+            // The plain kernel cannot tell them apart.
+            let mut p = DepthMap::new(grid, plain.clone(), &c).unwrap();
+            p.insert(&pts);
+            p.refresh().unwrap();
+            let (pr, pf) = (mean_var(&p, &ridge), mean_var(&p, &flat));
+            assert!((pr / pf - 1.0).abs() < 0.1, "plain ridge {pr} vs flat {pf}");
+        }
     }
 }

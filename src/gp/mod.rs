@@ -11,6 +11,7 @@ pub mod data;
 pub mod dense;
 pub mod exact;
 pub mod example;
+pub mod gridgp;
 pub mod hyper;
 pub mod inducing;
 pub mod kernel;
@@ -19,7 +20,7 @@ pub mod local;
 pub mod map;
 pub mod summary;
 
-pub use config::MapConfig;
+pub use config::{MapConfig, MapMethod};
 pub use data::{Input, TrainingSet};
 pub use exact::ExactGp;
 pub use hyper::Hyper;

@@ -109,7 +109,7 @@ fn top_decile_overlap(a: &[f64], b: &[f64]) -> f64 {
 }
 
 #[test]
-fn local_map_matches_the_exact_gp_on_sonar_tracks() {
+fn default_and_local_maps_match_the_exact_gp_on_sonar_tracks() {
     use bathyplan::gp::example::{sonar_points, Swath};
     use bathyplan::gp::{DepthMap, MapConfig};
     use bathyplan::grid::Grid;
@@ -135,7 +135,9 @@ fn local_map_matches_the_exact_gp_on_sonar_tracks() {
     let grid = Grid::new(0.0, 0.0, 40.0, 30.0, 1.0).unwrap();
     let hyper = Hyper::new(1.5, 0.1, vec![6.0, 6.0]);
 
+    // The default map (the inducing grid), then the local method's neighbourhoods.
     let mut local = DepthMap::new(grid, hyper.clone(), &MapConfig::default()).unwrap();
+    assert!(local.uses_inducing());
     local.insert(&points);
     local.refresh().unwrap();
 
@@ -161,23 +163,33 @@ fn local_map_matches_the_exact_gp_on_sonar_tracks() {
         / grid.len() as f64)
         .sqrt();
     let ratio = local.total_variance() / (var.iter().sum::<f64>() * grid.cell_area());
-    eprintln!("local vs exact: variance r = {r:.4}, top-10% overlap = {overlap:.3}, mean RMSE = {rmse:.4} m, total variance ratio = {ratio:.3}");
-    assert!(r >= 0.95, "variance correlation {r}");
-    assert!(overlap >= 0.85, "top-10% overlap {overlap}");
-    assert!(rmse < 0.05, "mean RMSE {rmse}");
-    // The local map conditions each tile on a subset of the data, so it may only overestimate
-    // the objective; the bias is bounded here and shrinks as neighbourhoods grow.
-    assert!((1.0..=1.3).contains(&ratio), "total variance ratio {ratio}");
-    let mut prev = ratio;
-    for k in [200, 400] {
+    eprintln!("default map vs exact: variance r = {r:.4}, top-10% overlap = {overlap:.3}, mean RMSE = {rmse:.4} m, total variance ratio = {ratio:.3}");
+    // Measured (seed 11): r 1.0000, overlap 1.000, RMSE 0.0000 m, ratio 1.000.
+    assert!(r >= 0.999, "variance correlation {r}");
+    assert!(overlap >= 0.98, "top-10% overlap {overlap}");
+    assert!(rmse < 0.005, "mean RMSE {rmse}");
+    assert!(
+        (0.995..=1.005).contains(&ratio),
+        "total variance ratio {ratio}"
+    );
+    // The local method conditions each tile on a subset of the data, so it may only
+    // overestimate the objective; the bias is bounded and shrinks as neighbourhoods grow.
+    let ratio_k = |k: usize| {
         let cfg = MapConfig {
             neighbours: k,
+            method: bathyplan::gp::MapMethod::Local,
             ..MapConfig::default()
         };
         let mut m = DepthMap::new(grid, hyper.clone(), &cfg).unwrap();
         m.insert(&points);
         m.refresh().unwrap();
-        let rk = m.total_variance() / (var.iter().sum::<f64>() * grid.cell_area());
+        m.total_variance() / (var.iter().sum::<f64>() * grid.cell_area())
+    };
+    let mut prev = ratio_k(100);
+    eprintln!("local, k = 100: total variance ratio {prev:.3}");
+    assert!((1.0..=1.3).contains(&prev), "total variance ratio {prev}");
+    for k in [200, 400] {
+        let rk = ratio_k(k);
         eprintln!("k = {k}: total variance ratio {rk:.3}");
         assert!(rk >= 1.0 && rk < prev, "k = {k}: ratio {rk} after {prev}");
         prev = rk;
@@ -333,31 +345,49 @@ fn local_grid_map(c: &GridCase, cfg: &bathyplan::gp::MapConfig) -> bathyplan::gp
     local
 }
 
-/// Local map (default settings) against the exact GP on the raw points, fixed
-/// hyperparameters, over the grid of cases. Prints the table; asserts the bounds README states.
+/// The map at default settings (the inducing grid) against the exact GP on the raw points,
+/// fixed hyperparameters, over the grid of cases; and the local method (which maps too large
+/// for one dense solve fall back to). Prints both tables; asserts the bounds README states.
 #[test]
-fn local_map_matches_the_exact_gp_over_a_grid_of_length_scales_and_surveys() {
+fn default_map_matches_the_exact_gp_over_a_grid_of_length_scales_and_surveys() {
     let cfg = bathyplan::gp::MapConfig::default();
-    let rows: Vec<GridRow> = grid_cases()
-        .iter()
-        .map(|c| {
-            let local = local_grid_map(c, &cfg);
-            let mut row = grid_row(c, local.map(), &grid_exact(c));
-            row.0 += &format!(" | {:>5} bins", local.bins().len());
-            row
-        })
-        .collect();
+    let local_cfg = bathyplan::gp::MapConfig {
+        method: bathyplan::gp::MapMethod::Local,
+        ..cfg.clone()
+    };
+    let (mut rows, mut local_rows) = (Vec::new(), Vec::new());
+    for c in grid_cases() {
+        let ex = grid_exact(&c);
+        let map = local_grid_map(&c, &cfg);
+        assert!(map.uses_inducing(), "{}", c.label);
+        rows.push(grid_row(&c, map.map(), &ex));
+        let local = local_grid_map(&c, &local_cfg);
+        let mut row = grid_row(&c, local.map(), &ex);
+        row.0 += &format!(" | {:>5} bins", local.bins().len());
+        local_rows.push(row);
+    }
+    eprintln!("default (inducing grid):");
     let (r, o, tmin, tmax, e) = grid_table(&rows);
-    // The bounds README states (measured with margin); the targets (r ≥ 0.98,
-    // overlap ≥ 0.85, ratio ≤ 1.10, RMSE ≤ 0.3 σn) are not all met yet at default settings.
-    assert!(r >= 0.97, "variance correlation {r}");
-    assert!(o >= 0.72, "top-10 % overlap {o}");
+    // Measured (cases 1–16): r 1.0000, overlap 1.000, ratio 0.998–1.001, RMSE 0.001 σn: the
+    // issue's targets (r ≥ 0.98, overlap ≥ 0.85, ratio ≤ 1.10, RMSE ≤ 0.3 σn) with room.
+    assert!(r >= 0.9999, "variance correlation {r}");
+    assert!(o >= 0.98, "top-10 % overlap {o}");
+    assert!(
+        tmin >= 0.995 && tmax <= 1.005,
+        "total variance ratio {tmin}..{tmax}"
+    );
+    assert!(e <= 0.01, "mean RMSE {e} σn");
+    eprintln!("local method:");
+    let (r, o, tmin, tmax, e) = grid_table(&local_rows);
+    // Measured: r 0.9804, overlap 0.769, ratio 1.009–1.467, RMSE 0.734 σn (bounds unchanged).
+    assert!(r >= 0.97, "local: variance correlation {r}");
+    assert!(o >= 0.72, "local: top-10 % overlap {o}");
     assert!(
         tmin >= 0.99,
         "the local map conditions on subsets: it must not undercut exact ({tmin})"
     );
-    assert!(tmax <= 1.55, "total variance ratio {tmax}");
-    assert!(e <= 0.8, "mean RMSE {e} σn");
+    assert!(tmax <= 1.55, "local: total variance ratio {tmax}");
+    assert!(e <= 0.8, "local: mean RMSE {e} σn");
 }
 
 /// Why neighbourhoods alone cannot meet the grid's targets, and what can: over the same 16
