@@ -77,7 +77,7 @@ impl Default for MapConfig {
         MapConfig {
             method: MapMethod::Inducing,
             inducing_spacing: 0.55,
-            inducing_margin: 2.0,
+            inducing_margin: 1.75,
             inducing_max_nodes: 1500,
             neighbours: 100,
             bin_size: 0.5,

@@ -135,6 +135,9 @@ pub struct GridGp {
     sy: Vec<f64>,
     s1: Vec<f64>,
     points: u64,
+    /// Scratch rows for `add` (kept to spare two allocations per point).
+    ex: Vec<f64>,
+    ey: Vec<f64>,
 }
 
 /// One window's factorised posterior: enough to predict any cell whose support lies in it.
@@ -209,6 +212,8 @@ impl GridGp {
             sy: vec![0.0; nx * ny],
             s1: vec![0.0; nx * ny],
             points: 0,
+            ex: Vec::new(),
+            ey: Vec::new(),
         })
     }
 
@@ -240,8 +245,7 @@ impl GridGp {
         let r = (0.5 * CUT).sqrt();
         let (i0, i1) = axis_range(g.x0, 0.5 * g.hx, hw, x, r / self.inv_ls[0]);
         let (j0, j1) = axis_range(g.y0, 0.5 * g.hy, 2 * g.ny - 1, y, r / self.inv_ls[1]);
-        let mut ex = Vec::with_capacity(i1.saturating_sub(i0));
-        let mut ey = Vec::with_capacity(j1.saturating_sub(j0));
+        let (mut ex, mut ey) = (std::mem::take(&mut self.ex), std::mem::take(&mut self.ey));
         gauss_into(g.x0, 0.5 * g.hx, i0, i1, x, self.inv_ls[0], 2.0, &mut ex);
         gauss_into(g.y0, 0.5 * g.hy, j0, j1, y, self.inv_ls[1], 2.0, &mut ey);
         for (j, &e) in (j0..j1).zip(&ey) {
@@ -264,6 +268,7 @@ impl GridGp {
             let sy = &mut self.sy[k + i0..k + i1];
             sy.iter_mut().zip(&ex).for_each(|(v, &e)| *v += cy * e);
         }
+        (self.ex, self.ey) = (ex, ey);
     }
 
     /// Factorise the posterior restricted to the nodes of `win` (the nodes outside are
@@ -340,7 +345,6 @@ impl GridGp {
     pub fn predict(&self, sol: &WindowSolve, xs: &[f64], ys: &[f64]) -> Vec<CellPrediction> {
         let win = sol.win;
         let (wx, wy) = (win.i1 - win.i0, win.j1 - win.j0);
-        let m = wx * wy;
         let (px, py) = (xs.len(), ys.len());
         let g = self.nodes;
         let gx: Vec<f64> = xs
@@ -368,7 +372,10 @@ impl GridGp {
         // Variance: U[p, (ja, b)] = Σ_ia gx[p, ia] Σ[(ia, ja), b], one product over all b for
         // a chunk of cell columns (the chunk bounds U's memory).
         const CHUNK: usize = 16;
-        let mut u = vec![0.0; CHUNK.min(px) * wy * m];
+        // Only nodes within `SUPPORT` length scales (φ ≤ e^-16) of a chunk's cells along x
+        // enter its variance; the rest would add below 1e-7 of σf².
+        const SUPPORT: f64 = 4.0;
+        let mut u = Vec::new();
         let mut out = vec![
             CellPrediction {
                 a: 0.0,
@@ -378,39 +385,55 @@ impl GridGp {
             px * py
         ];
         let mut t = vec![0.0; wy * wy];
+        let reach = SUPPORT / self.inv_ls[0];
         for p0 in (0..px).step_by(CHUNK) {
             let pc = CHUNK.min(px - p0);
-            // SAFETY: the shapes and strides describe rows p0..p0+pc of gx (row-major, wx
-            // columns), sigma viewed as wx × (wy·m) column-major, and u (pc × wy·m,
-            // row-major), all in bounds.
-            unsafe {
-                matrixmultiply::dgemm(
-                    pc,
-                    wx,
-                    wy * m,
-                    1.0,
-                    gx.as_ptr().add(p0 * wx),
-                    wx as isize,
-                    1,
-                    sol.sigma.as_ptr(),
-                    1,
-                    wx as isize,
-                    0.0,
-                    u.as_mut_ptr(),
-                    (wy * m) as isize,
-                    1,
-                );
+            let (lo, hi) = (xs[p0].min(xs[p0 + pc - 1]), xs[p0].max(xs[p0 + pc - 1]));
+            let (s0, s1) = axis_range(g.x0, g.hx, g.nx, 0.5 * (lo + hi), 0.5 * (hi - lo) + reach);
+            let (s0, s1) = (
+                s0.max(win.i0) - win.i0,
+                s1.min(win.i1).saturating_sub(win.i0),
+            );
+            let ns = s1.saturating_sub(s0);
+            // U[p, (ja, ib, jb)] = Σ_ia gx[p, ia] Σ[(ia, ja), (ib, jb)] for ia, ib in s0..s1:
+            // one product per jb (Σ viewed as wx × (wy·m) column-major, its columns
+            // (ja, ib) for one jb contiguous).
+            let row = wy * ns * wy;
+            u.clear();
+            u.resize(pc * row, 0.0);
+            for jb in 0..wy {
+                // SAFETY: rows p0..p0+pc, columns s0..s1 of gx (row-major, wx columns); rows
+                // s0..s1 and columns wy·(s0 + wx·jb).. of the wx × (wy·m) view of sigma, ns·wy
+                // of them; columns jb·ns·wy.. of u (pc × row, row-major): all in bounds.
+                unsafe {
+                    matrixmultiply::dgemm(
+                        pc,
+                        ns,
+                        ns * wy,
+                        1.0,
+                        gx.as_ptr().add(p0 * wx + s0),
+                        wx as isize,
+                        1,
+                        sol.sigma.as_ptr().add(wx * wy * (s0 + wx * jb) + s0),
+                        1,
+                        wx as isize,
+                        0.0,
+                        u.as_mut_ptr().add(jb * ns * wy),
+                        row as isize,
+                        1,
+                    );
+                }
             }
             for p in p0..p0 + pc {
-                // T[ja, jb] = Σ_ib gx[p, ib] U[p, (ja, (ib, jb))].
+                // T[ja, jb] = Σ_ib gx[p, ib] U[p, (ja, ib, jb)].
                 t.iter_mut().for_each(|v| *v = 0.0);
-                let up = &u[(p - p0) * wy * m..(p - p0 + 1) * wy * m];
+                let up = &u[(p - p0) * row..(p - p0 + 1) * row];
                 let gp = &gx[p * wx..(p + 1) * wx];
                 let gx2: f64 = gp.iter().map(|v| v * v).sum();
                 for jb in 0..wy {
                     let tcol = &mut t[jb * wy..(jb + 1) * wy];
-                    for (ib, &gv) in gp.iter().enumerate() {
-                        let base = wy * (ib + wx * jb);
+                    for (k, &gv) in gp[s0..s1].iter().enumerate() {
+                        let base = wy * (k + ns * jb);
                         tcol.iter_mut()
                             .zip(&up[base..base + wy])
                             .for_each(|(tv, &uv)| *tv += gv * uv);

@@ -368,12 +368,13 @@ fn default_map_matches_the_exact_gp_over_a_grid_of_length_scales_and_surveys() {
     }
     eprintln!("default (inducing grid):");
     let (r, o, tmin, tmax, e) = grid_table(&rows);
-    // Measured (cases 1–16): r 1.0000, overlap 1.000, ratio 0.998–1.001, RMSE 0.001 σn: the
-    // issue's targets (r ≥ 0.98, overlap ≥ 0.85, ratio ≤ 1.10, RMSE ≤ 0.3 σn) with room.
-    assert!(r >= 0.9999, "variance correlation {r}");
-    assert!(o >= 0.98, "top-10 % overlap {o}");
+    // Measured (cases 1–16, spacing 0.55 ℓ, margin 1.75 ℓ): r 0.9992, overlap 0.973, ratio
+    // 0.999–1.012, RMSE 0.001 σn: the targets (r ≥ 0.98, overlap ≥ 0.85,
+    // ratio ≤ 1.10, RMSE ≤ 0.3 σn) with room. (Margin 2 ℓ: 1.0000, 1.000, 0.998–1.001.)
+    assert!(r >= 0.998, "variance correlation {r}");
+    assert!(o >= 0.95, "top-10 % overlap {o}");
     assert!(
-        tmin >= 0.995 && tmax <= 1.005,
+        tmin >= 0.995 && tmax <= 1.02,
         "total variance ratio {tmin}..{tmax}"
     );
     assert!(e <= 0.01, "mean RMSE {e} σn");
