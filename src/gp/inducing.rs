@@ -1,5 +1,6 @@
 //! A GP through inducing values on a regular grid (the DTC / variational predictive), on raw
-//! points: the lead issue 13's local-vs-exact grid points to.
+//! points: the dense reference that led to the map's inducing grid (`gp::gridgp`, which
+//! writes the kernel as a sum over the nodes instead, so it needs no `Kuu⁻¹`).
 //!
 //! Why (measured over the 16 cases of `tests/it/map.rs`, fixed hyperparameters): the map's
 //! per-tile solves fall short because the exact GP on dense, low-noise sonar data conditions
