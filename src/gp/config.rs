@@ -182,3 +182,49 @@ impl MapConfig {
         }
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn method_parses_and_bad_inducing_settings_name_their_key() {
+        let c: MapConfig = toml::from_str("method = \"local\"").unwrap();
+        assert_eq!(c.method, MapMethod::Local);
+        assert!(toml::from_str::<MapConfig>("method = \"exact\"").is_err());
+        for (c, key) in [
+            (
+                MapConfig {
+                    inducing_spacing: 0.0,
+                    ..MapConfig::default()
+                },
+                "map.inducing_spacing",
+            ),
+            (
+                MapConfig {
+                    inducing_spacing: 1.5,
+                    ..MapConfig::default()
+                },
+                "map.inducing_spacing",
+            ),
+            (
+                MapConfig {
+                    inducing_margin: f64::NAN,
+                    ..MapConfig::default()
+                },
+                "map.inducing_margin",
+            ),
+            (
+                MapConfig {
+                    inducing_max_nodes: 0,
+                    ..MapConfig::default()
+                },
+                "map.inducing_max_nodes",
+            ),
+        ] {
+            let e = c.validate().unwrap_err();
+            assert!(e.contains(key), "{e}");
+        }
+        assert!(MapConfig::default().validate().is_ok());
+    }
+}
