@@ -105,13 +105,7 @@ impl Default for MapConfig {
 impl MapConfig {
     /// Check values that parse but make no sense; the error names the key (`map.KEY`).
     pub fn validate(&self) -> Result<(), String> {
-        let pos = |v: f64, k: &str| {
-            if v.is_finite() && v > 0.0 {
-                Ok(())
-            } else {
-                Err(format!("map.{k} = {v}: must be a positive number"))
-            }
-        };
+        let pos = |v: f64, k: &str| crate::validate::positive(&format!("map.{k}"), v);
         if self.neighbours < 4 {
             return Err(format!(
                 "map.neighbours = {}: need at least 4",
@@ -124,12 +118,7 @@ impl MapConfig {
                 self.inducing_spacing
             ));
         }
-        if !(self.inducing_margin.is_finite() && self.inducing_margin >= 0.0) {
-            return Err(format!(
-                "map.inducing_margin = {}: must be a number ≥ 0",
-                self.inducing_margin
-            ));
-        }
+        crate::validate::non_negative("map.inducing_margin", self.inducing_margin)?;
         if !(1..=20_000).contains(&self.inducing_max_nodes) {
             return Err(format!(
                 "map.inducing_max_nodes = {}: must be in 1..=20000 (a dense solve)",
@@ -142,12 +131,7 @@ impl MapConfig {
         pos(self.tile_length_scales, "tile_length_scales")?;
         pos(self.radius, "radius")?;
         pos(self.resolution, "resolution")?;
-        if !(0.0..=1.0).contains(&self.thinning) {
-            return Err(format!(
-                "map.thinning = {}: must be in [0, 1]",
-                self.thinning
-            ));
-        }
+        crate::validate::fraction("map.thinning", self.thinning)?;
         if self.threads > 256 {
             return Err(format!(
                 "map.threads = {}: at most 256 (0 = automatic)",

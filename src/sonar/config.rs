@@ -166,20 +166,8 @@ impl Default for ReconConfig {
 impl ReconConfig {
     /// Check values that parse but make no sense; the error names the key (`recon.KEY`).
     pub fn validate(&self) -> Result<(), String> {
-        let finite_ge0 = |v: f64, k: &str| {
-            if v.is_finite() && v >= 0.0 {
-                Ok(())
-            } else {
-                Err(format!("recon.{k} must be a finite number >= 0 (got {v})"))
-            }
-        };
-        let positive = |v: f64, k: &str| {
-            if v.is_finite() && v > 0.0 {
-                Ok(())
-            } else {
-                Err(format!("recon.{k} must be a finite number > 0 (got {v})"))
-            }
-        };
+        let finite_ge0 = |v: f64, k: &str| crate::validate::non_negative(&format!("recon.{k}"), v);
+        let positive = |v: f64, k: &str| crate::validate::positive(&format!("recon.{k}"), v);
         if self.lever_arm.iter().any(|v| !v.is_finite()) {
             return Err("recon.lever_arm must be three finite numbers".into());
         }
