@@ -12,12 +12,12 @@ use bathyplan::plan::PlanFile;
 use bathyplan::sim::dvl_model;
 use bathyplan::sim::scenario::Scenario;
 use bathyplan::sim::sonar_model::SonarModel;
-use bathyplan::sim::vehicle::Pose;
+use bathyplan::sim::vehicle::TruePose;
 
 fn bench(c: &mut Criterion) {
     let s = Scenario::default();
     let bed = Lakebed::PaperSite;
-    let pose = Pose {
+    let pose = TruePose {
         x: 50.0,
         y: 25.0,
         depth: 2.0,

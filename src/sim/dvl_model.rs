@@ -12,7 +12,7 @@ use crate::lakebed::Lakebed;
 use crate::nav::wrz::crc8;
 
 use super::scenario::DvlSettings;
-use super::vehicle::Pose;
+use super::vehicle::TruePose;
 
 /// One DVL measurement before encoding.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -68,7 +68,7 @@ pub fn cast(bed: &Lakebed, from: [f64; 3], dir: [f64; 3], max_slant: f64) -> Opt
 /// Measure at `pose`: ranges with noise, velocity with noise and bias.
 pub fn measure(
     s: &DvlSettings,
-    pose: &Pose,
+    pose: &TruePose,
     bed: &Lakebed,
     rng: &mut ChaCha8Rng,
 ) -> DvlMeasurement {
@@ -253,8 +253,8 @@ mod tests {
     use super::*;
     use rand_chacha::rand_core::SeedableRng;
 
-    fn pose() -> Pose {
-        Pose {
+    fn pose() -> TruePose {
+        TruePose {
             x: 20.0,
             y: 20.0,
             depth: 2.0,

@@ -10,7 +10,7 @@ use rand_distr::{Distribution, StandardNormal};
 use crate::lakebed::Lakebed;
 
 use super::scenario::SonarSettings;
-use super::vehicle::Pose;
+use super::vehicle::TruePose;
 
 /// Samples per side in a SportScan record with both channels (400 data bytes, interleaved).
 pub const SAMPLES_PER_SIDE: usize = 200;
@@ -93,7 +93,7 @@ impl SonarModel {
 
     /// Noise-free mean intensity per slant-range sample of one side (`side` = +1 starboard,
     /// −1 port), `None` for water column and shadow.
-    pub fn echo(&self, pose: &Pose, bed: &Lakebed, side: f64) -> Vec<Option<f64>> {
+    pub fn echo(&self, pose: &TruePose, bed: &Lakebed, side: f64) -> Vec<Option<f64>> {
         let range = self.settings.range as f64;
         let n = SAMPLES_PER_SIDE;
         let dr = range / n as f64;
@@ -148,7 +148,7 @@ impl SonarModel {
     }
 
     /// A ping with speckle and noise, quantised to the record's 7-bit intensities.
-    pub fn ping(&self, pose: &Pose, bed: &Lakebed, rng: &mut ChaCha8Rng) -> SimPing {
+    pub fn ping(&self, pose: &TruePose, bed: &Lakebed, rng: &mut ChaCha8Rng) -> SimPing {
         let s = &self.settings;
         let mut side = |sign: f64| -> Vec<u8> {
             self.echo(pose, bed, sign)
@@ -173,8 +173,8 @@ impl SonarModel {
 mod tests {
     use super::*;
 
-    fn pose(depth: f64) -> Pose {
-        Pose {
+    fn pose(depth: f64) -> TruePose {
+        TruePose {
             x: 50.0,
             y: 25.0,
             depth,

@@ -28,7 +28,7 @@ pub enum VehicleEvent {
 
 /// The vehicle's true state at an instant, as the sensors see it.
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Pose {
+pub struct TruePose {
     pub x: f64,
     pub y: f64,
     /// Depth below the surface, metres.
@@ -100,9 +100,9 @@ impl Vehicle {
         self.depth <= SURFACE_DEPTH
     }
 
-    pub fn pose(&self) -> Pose {
+    pub fn pose(&self) -> TruePose {
         let (ve, vn) = self.velocity();
-        Pose {
+        TruePose {
             x: self.x,
             y: self.y,
             depth: self.depth,

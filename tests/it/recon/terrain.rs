@@ -175,7 +175,7 @@ pub fn run(bed: &Lakebed, seed: u64, flight: Flight, cfg: &ReconConfig) -> BandE
                 Some(d) => d + (want - d) * (step / 4.0),
             };
             depth = Some(d);
-            let vp = vehicle::Pose {
+            let vp = vehicle::TruePose {
                 x,
                 y,
                 depth: d,
