@@ -25,8 +25,9 @@
 //! - [`grid`]: regular grids, the map CSV and ESRI ASCII grid formats.
 //! - [`lakebed`]: synthetic and gridded lakebeds (ground truth for the example and simulator).
 //! - [`terrain`]: seeded procedural beds of varied roughness (the reconstruction test set).
-//! - [`gp`]: Gaussian-process depth map (kernel, exact GP, hyperparameter learning, binning,
-//!   local approximation, `DepthMap`, the built-in example).
+//! - [`gp`]: Gaussian-process depth map (kernel, exact GP, hyperparameter learning, the
+//!   inducing grid that is the map's default plain pass, binning and the local approximation
+//!   that large maps fall back to, `DepthMap`, the built-in example).
 //! - [`plan`]: dive planner (footprints, candidates, objectives, greedy, refinement,
 //!   ordering, baselines, the plan JSON and its QGC / WPL / GeoJSON exports).
 //! - [`sonar`]: the [`sonar::Ping`] type, decoders [`sonar::xtf`] and [`sonar::s81`] (with
@@ -34,7 +35,7 @@
 //! - [`nav`]: DVL records, decoders [`nav::pd0`] and [`nav::wrz`], and [`nav::track`]
 //!   (dead reckoning, GPS fixes, pose interpolation).
 //! - [`fusion`]: sonar + DVL + GPS → depth points as a stream ([`fusion::DepthStream`]), one
-//!   path for `recon`, the daemon and replay.
+//!   path for `recon`, the daemon and replay; [`fusion::logs`] runs it over whole logs.
 //! - [`stream`]: the sans-IO decoder framework (push bytes, pull records, drop counts).
 //! - [`link`]: the MAVLink side — [`link::dialect`] (generated), [`link::codec`] (framing,
 //!   signing), [`link::peer`] (heartbeats), [`link::mission`] (dives → items),

@@ -19,14 +19,38 @@ pub struct Bin {
     sum_y: f64,
     sum_depth: f64,
     sum_depth2: f64,
+    /// Precision-weighted sums (weight 1/noise) of the points with known noise: x, y, depth,
+    /// and the weights. With the model-noise points' own sums they make the bin's
+    /// precision-weighted observation (`weighted`), which loses nothing of what points of very
+    /// different noise say, unlike the plain mean.
+    known_w: f64,
+    known_wx: f64,
+    known_wy: f64,
+    known_wz: f64,
+    /// Plain sums of x, y and depth of the model-noise points.
+    model_x: f64,
+    model_y: f64,
+    model_z: f64,
 }
 
 impl Bin {
     pub fn add(&mut self, p: &DepthPoint) {
         self.count += 1;
         match p.noise_var {
-            Some(v) => self.known_noise_sum += v,
-            None => self.model_noise_count += 1,
+            Some(v) => {
+                self.known_noise_sum += v;
+                let w = 1.0 / v;
+                self.known_w += w;
+                self.known_wx += w * p.x;
+                self.known_wy += w * p.y;
+                self.known_wz += w * p.depth;
+            }
+            None => {
+                self.model_noise_count += 1;
+                self.model_x += p.x;
+                self.model_y += p.y;
+                self.model_z += p.depth;
+            }
         }
         self.sum_x += p.x;
         self.sum_y += p.y;
@@ -44,6 +68,28 @@ impl Bin {
         self.sum_y += o.sum_y;
         self.sum_depth += o.sum_depth;
         self.sum_depth2 += o.sum_depth2;
+        self.known_w += o.known_w;
+        self.known_wx += o.known_wx;
+        self.known_wy += o.known_wy;
+        self.known_wz += o.known_wz;
+        self.model_x += o.model_x;
+        self.model_y += o.model_y;
+        self.model_z += o.model_z;
+    }
+
+    /// The bin as one precision-weighted observation `(x, y, depth, noise variance)`, the
+    /// model-noise points weighted by `1/model_var`: what its points say about a surface flat
+    /// within the bin (exact for co-located points).
+    pub fn weighted(&self, model_var: f64) -> (f64, f64, f64, f64) {
+        let wm = self.model_noise_count as f64 / model_var;
+        let w = self.known_w + wm;
+        let m = 1.0 / model_var;
+        (
+            (self.known_wx + m * self.model_x) / w,
+            (self.known_wy + m * self.model_y) / w,
+            (self.known_wz + m * self.model_z) / w,
+            1.0 / w,
+        )
     }
 
     pub fn centroid(&self) -> (f64, f64) {
@@ -228,6 +274,34 @@ fn push_bin(t: &mut TrainingSet, b: &Bin) {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn a_bin_weights_its_points_by_their_precision() {
+        let mut b = Bin::default();
+        let mut p = DepthPoint::new(1.0, 2.0, 10.0);
+        p.noise_var = Some(0.01);
+        b.add(&p);
+        let mut q = DepthPoint::new(3.0, 2.0, 16.0);
+        q.noise_var = Some(0.04);
+        b.add(&q);
+        b.add(&DepthPoint::new(2.0, 4.0, 12.0)); // model noise
+        let (x, y, z, v) = b.weighted(0.04);
+        // Weights 100, 25, 25.
+        let close = |a: f64, e: f64| (a - e).abs() < 1e-12;
+        assert!(close(v, 1.0 / 150.0), "{v}");
+        assert!(close(z, (1000.0 + 400.0 + 300.0) / 150.0), "{z}");
+        assert!(
+            close(x, (100.0 + 75.0 + 50.0) / 150.0) && close(y, (200.0 + 50.0 + 100.0) / 150.0)
+        );
+        // Merging keeps it: two halves give the whole.
+        let (mut h1, mut h2) = (Bin::default(), Bin::default());
+        h1.add(&p);
+        h2.add(&q);
+        h2.add(&DepthPoint::new(2.0, 4.0, 12.0));
+        h1.merge(&h2);
+        let w = h1.weighted(0.04);
+        assert!(close(w.2, z) && close(w.3, v));
+    }
 
     #[test]
     fn bins_average_points_and_divide_the_noise() {

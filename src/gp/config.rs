@@ -75,7 +75,7 @@ pub struct MapConfig {
 impl Default for MapConfig {
     fn default() -> Self {
         MapConfig {
-            method: MapMethod::Inducing,
+            method: MapMethod::Local,
             inducing_spacing: 0.55,
             inducing_margin: 1.75,
             inducing_max_nodes: 1500,

@@ -249,14 +249,16 @@ impl DepthMap {
         m.fine = std::mem::replace(&mut self.fine, Bins::new(1.0));
         m.bins = m.fine.coarsened(m.factor);
         m.dropped = self.dropped;
-        // The raw points are gone: the inducing grid is rebuilt from the finest bins (each at
-        // its centroid with the noise of its mean), close to the raw points while
-        // `map.bin_size` is small against the length scale.
+        // The raw points are gone: the inducing grid is rebuilt from the finest bins, each as
+        // its precision-weighted observation, close to the raw points while `map.bin_size` is
+        // small against the length scale. (The plain bin mean lost most of what a precise
+        // near-range point says when a noisy far-range point of another line shared its bin:
+        // a daemon's map after relearning was 0.4 m RMS off the same map built from the raw
+        // points.)
         if let Some(g) = &mut m.inducing {
             for b in m.fine.iter() {
-                let (x, y) = b.centroid();
-                let (scale, fixed) = b.noise();
-                g.add(x, y, b.mean_depth(), m.inducing_noise * scale + fixed);
+                let (x, y, z, var) = b.weighted(m.inducing_noise);
+                g.add(x, y, z, var);
             }
             m.inducing_dirty = true;
         }
@@ -682,6 +684,14 @@ mod tests {
     use crate::gp::example::{sonar_points, Swath};
     use crate::lakebed::Lakebed;
 
+    /// The inducing grid (opt-in: `map.method = "inducing"`).
+    fn inducing_cfg() -> MapConfig {
+        MapConfig {
+            method: MapMethod::Inducing,
+            ..MapConfig::default()
+        }
+    }
+
     /// The local method with small neighbourhoods (its tiling is what these tests exercise).
     fn cfg() -> MapConfig {
         MapConfig {
@@ -806,7 +816,7 @@ mod tests {
         let bed = Lakebed::PaperSite;
         let a = sonar_points(&bed, &[((0.0, 8.0), (80.0, 8.0))], &swath(), 1);
         let b = sonar_points(&bed, &[((10.0, 30.0), (75.0, 30.0))], &swath(), 2);
-        let c = MapConfig::default();
+        let c = inducing_cfg();
         let mut inc = DepthMap::new(grid, h.clone(), &c).unwrap();
         assert!(inc.uses_inducing());
         inc.insert(&a);
@@ -838,17 +848,30 @@ mod tests {
     #[test]
     fn re_learned_hyperparameters_rebuild_the_inducing_grid_from_the_bins() {
         let grid = Grid::new(0.0, 0.0, 60.0, 30.0, 1.0).unwrap();
-        let pts = sonar_points(
+        let mut pts = sonar_points(
             &Lakebed::PaperSite,
             &[((0.0, 8.0), (60.0, 8.0)), ((0.0, 22.0), (60.0, 22.0))],
             &swath(),
             5,
         );
+        // Regression: precise points sharing bins with noisy ones (a near-range point and a
+        // far-range point of another line). The plain bin mean handed the rebuilt grid mostly
+        // the noisy depths (a daemon's map was 0.4 m RMS off its raw-point map).
+        let noisy: Vec<DepthPoint> = pts
+            .iter()
+            .map(|p| DepthPoint {
+                depth: p.depth + 3.0,
+                noise_var: Some(9.0),
+                ..*p
+            })
+            .collect();
+        pts.iter_mut().for_each(|p| p.noise_var = Some(0.0025));
+        pts.extend(noisy);
         let (h1, h2) = (
             Hyper::new(1.0, 0.05, vec![4.0, 4.0]),
             Hyper::new(1.2, 0.05, vec![8.0, 6.0]),
         );
-        let c = MapConfig::default();
+        let c = inducing_cfg();
         let mut m = DepthMap::new(grid, h1, &c).unwrap();
         m.insert(&pts);
         m.refresh().unwrap();
@@ -882,7 +905,7 @@ mod tests {
     #[test]
     fn non_finite_points_are_dropped_and_counted() {
         let grid = Grid::new(0.0, 0.0, 10.0, 10.0, 1.0).unwrap();
-        let c = MapConfig::default();
+        let c = inducing_cfg();
         let mut m = DepthMap::new(grid, Hyper::new(1.0, 0.1, vec![3.0, 3.0]), &c).unwrap();
         assert!(m.uses_inducing());
         let mut bad = DepthPoint::new(1.0, 1.0, 5.0);
@@ -921,7 +944,7 @@ mod tests {
         let plain = Hyper::new(1.5, 0.05, vec![4.0, 4.0]);
         let aug = Hyper::new(1.5, 0.05, vec![4.0, 4.0, 0.8]);
         // Local first pass, and the inducing grid's (the second pass is local either way).
-        for c in [cfg(), MapConfig::default()] {
+        for c in [cfg(), inducing_cfg()] {
             let mut m = DepthMap::new_augmented(grid, plain.clone(), aug.clone(), &c).unwrap();
             m.insert(&pts);
             m.refresh().unwrap();

@@ -109,7 +109,7 @@ fn top_decile_overlap(a: &[f64], b: &[f64]) -> f64 {
 }
 
 #[test]
-fn default_and_local_maps_match_the_exact_gp_on_sonar_tracks() {
+fn inducing_and_local_maps_match_the_exact_gp_on_sonar_tracks() {
     use bathyplan::gp::example::{sonar_points, Swath};
     use bathyplan::gp::{DepthMap, MapConfig};
     use bathyplan::grid::Grid;
@@ -135,8 +135,12 @@ fn default_and_local_maps_match_the_exact_gp_on_sonar_tracks() {
     let grid = Grid::new(0.0, 0.0, 40.0, 30.0, 1.0).unwrap();
     let hyper = Hyper::new(1.5, 0.1, vec![6.0, 6.0]);
 
-    // The default map (the inducing grid), then the local method's neighbourhoods.
-    let mut local = DepthMap::new(grid, hyper.clone(), &MapConfig::default()).unwrap();
+    // The inducing grid, then the local method's neighbourhoods (the default).
+    let ind = MapConfig {
+        method: bathyplan::gp::MapMethod::Inducing,
+        ..MapConfig::default()
+    };
+    let mut local = DepthMap::new(grid, hyper.clone(), &ind).unwrap();
     assert!(local.uses_inducing());
     local.insert(&points);
     local.refresh().unwrap();
@@ -163,7 +167,7 @@ fn default_and_local_maps_match_the_exact_gp_on_sonar_tracks() {
         / grid.len() as f64)
         .sqrt();
     let ratio = local.total_variance() / (var.iter().sum::<f64>() * grid.cell_area());
-    eprintln!("default map vs exact: variance r = {r:.4}, top-10% overlap = {overlap:.3}, mean RMSE = {rmse:.4} m, total variance ratio = {ratio:.3}");
+    eprintln!("inducing map vs exact: variance r = {r:.4}, top-10% overlap = {overlap:.3}, mean RMSE = {rmse:.4} m, total variance ratio = {ratio:.3}");
     // Measured (seed 11): r 1.0000, overlap 1.000, RMSE 0.0000 m, ratio 1.000.
     assert!(r >= 0.999, "variance correlation {r}");
     assert!(overlap >= 0.98, "top-10% overlap {overlap}");
@@ -345,15 +349,17 @@ fn local_grid_map(c: &GridCase, cfg: &bathyplan::gp::MapConfig) -> bathyplan::gp
     local
 }
 
-/// The map at default settings (the inducing grid) against the exact GP on the raw points,
-/// fixed hyperparameters, over the grid of cases; and the local method (which maps too large
-/// for one dense solve fall back to). Prints both tables; asserts the bounds README states.
+/// The inducing-grid map (`map.method = "inducing"`) against the exact GP on the raw points,
+/// fixed hyperparameters, over the grid of cases; and the local method (the default, and what
+/// maps too large for one dense solve fall back to). Prints both tables; asserts the bounds
+/// README states.
 #[test]
-fn default_map_matches_the_exact_gp_over_a_grid_of_length_scales_and_surveys() {
-    let cfg = bathyplan::gp::MapConfig::default();
-    let local_cfg = bathyplan::gp::MapConfig {
-        method: bathyplan::gp::MapMethod::Local,
-        ..cfg.clone()
+fn inducing_map_matches_the_exact_gp_over_a_grid_of_length_scales_and_surveys() {
+    let local_cfg = bathyplan::gp::MapConfig::default();
+    assert_eq!(local_cfg.method, bathyplan::gp::MapMethod::Local);
+    let cfg = bathyplan::gp::MapConfig {
+        method: bathyplan::gp::MapMethod::Inducing,
+        ..local_cfg.clone()
     };
     let (mut rows, mut local_rows) = (Vec::new(), Vec::new());
     for c in grid_cases() {
@@ -366,7 +372,7 @@ fn default_map_matches_the_exact_gp_over_a_grid_of_length_scales_and_surveys() {
         row.0 += &format!(" | {:>5} bins", local.bins().len());
         local_rows.push(row);
     }
-    eprintln!("default (inducing grid):");
+    eprintln!("inducing grid:");
     let (r, o, tmin, tmax, e) = grid_table(&rows);
     // Measured (cases 1–16, spacing 0.55 ℓ, margin 1.75 ℓ): r 0.9992, overlap 0.973, ratio
     // 0.999–1.012, RMSE 0.001 σn: the targets (r ≥ 0.98, overlap ≥ 0.85,
