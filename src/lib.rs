@@ -25,9 +25,9 @@
 //! - [`grid`]: regular grids, the map CSV and ESRI ASCII grid formats.
 //! - [`lakebed`]: synthetic and gridded lakebeds (ground truth for the example and simulator).
 //! - [`terrain`]: seeded procedural beds of varied roughness (the reconstruction test set).
-//! - [`gp`]: Gaussian-process depth map (kernel, exact GP, hyperparameter learning, the
-//!   inducing grid that is the map's default plain pass, binning and the local approximation
-//!   that large maps fall back to, `DepthMap`, the built-in example).
+//! - [`gp`]: Gaussian-process depth map (kernel, exact GP, hyperparameter learning, binning,
+//!   the local approximation the map uses by default, the opt-in inducing grid, `DepthMap`,
+//!   the built-in example).
 //! - [`plan`]: dive planner (footprints, candidates, objectives, greedy, refinement,
 //!   ordering, baselines, the plan JSON and its QGC / WPL / GeoJSON exports).
 //! - [`sonar`]: the [`sonar::Ping`] type, decoders [`sonar::xtf`] and [`sonar::s81`] (with
