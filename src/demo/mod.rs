@@ -116,9 +116,7 @@ impl Setup {
         cfg.plan.swath_max = settings.swath[1];
         // The reconstruction keeps what the planner assumes the sonar sees (as the
         // experiment's sonar arm does).
-        if cfg.recon.max_ground_range <= 0.0 || cfg.recon.max_ground_range > settings.swath[1] {
-            cfg.recon.max_ground_range = settings.swath[1];
-        }
+        cfg.recon = cfg.recon.clone().within_swath(settings.swath[1]);
         let long_side = (g.xmax() - g.xmin).max(g.ymax() - g.ymin);
         if long_side < settings.dive_length {
             return Err(DemoError::Lakebed {

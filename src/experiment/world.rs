@@ -45,10 +45,7 @@ impl<'a> World<'a> {
             .into_iter()
             .find(|&r| r as f64 >= slant)
             .unwrap_or(120);
-        let mut recon = cfg.recon.clone();
-        if recon.max_ground_range <= 0.0 || recon.max_ground_range > settings.swath[1] {
-            recon.max_ground_range = settings.swath[1];
-        }
+        let recon = cfg.recon.clone().within_swath(settings.swath[1]);
         World {
             site,
             seed,

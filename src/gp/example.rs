@@ -72,6 +72,22 @@ pub fn example_points(seed: u64) -> Vec<DepthPoint> {
     sonar_points(&Lakebed::PaperSite, &tracks, &swath, seed)
 }
 
+/// 150 scattered points of a smooth surface over 30 m × 20 m, for tests that compare an
+/// approximation with the exact GP; with `mixed_noise` every third point carries its own noise
+/// (0.01 m²) instead of the model's.
+#[cfg(test)]
+pub(crate) fn scattered(mixed_noise: bool) -> super::TrainingSet {
+    let mut t = super::TrainingSet::default();
+    for i in 0..150 {
+        let x = (i as f64 * 7.31) % 30.0;
+        let y = (i as f64 * 3.17) % 20.0;
+        let own = mixed_noise && i % 3 == 0;
+        let (scale, fixed) = if own { (0.0, 0.01) } else { (1.0, 0.0) };
+        t.push([x, y, 0.0], 8.0 + (x / 6.0).sin() + 0.1 * y, scale, fixed);
+    }
+    t
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -515,15 +515,7 @@ mod tests {
     use crate::gp::{ExactGp, TrainingSet};
 
     fn data() -> TrainingSet {
-        let mut t = TrainingSet::default();
-        for i in 0..150 {
-            let x = (i as f64 * 7.31) % 30.0;
-            let y = (i as f64 * 3.17) % 20.0;
-            let fixed = if i % 3 == 0 { 0.01 } else { 0.0 };
-            let scale = if i % 3 == 0 { 0.0 } else { 1.0 };
-            t.push([x, y, 0.0], 8.0 + (x / 6.0).sin() + 0.1 * y, scale, fixed);
-        }
-        t
+        crate::gp::example::scattered(true)
     }
 
     #[test]

@@ -288,13 +288,7 @@ mod tests {
     use crate::gp::ExactGp;
 
     fn data() -> TrainingSet {
-        let mut t = TrainingSet::default();
-        for i in 0..150 {
-            let x = (i as f64 * 7.31) % 30.0;
-            let y = (i as f64 * 3.17) % 20.0;
-            t.push([x, y, 0.0], 8.0 + (x / 6.0).sin() + 0.1 * y, 1.0, 0.0);
-        }
-        t
+        crate::gp::example::scattered(false)
     }
 
     #[test]

@@ -164,6 +164,15 @@ impl Default for ReconConfig {
 }
 
 impl ReconConfig {
+    /// These settings delivering points no farther than `swath_max` (the swath a planner
+    /// counts on): a reach of 0 (whole swath) or beyond it becomes `swath_max`.
+    pub fn within_swath(mut self, swath_max: f64) -> Self {
+        if self.max_ground_range <= 0.0 || self.max_ground_range > swath_max {
+            self.max_ground_range = swath_max;
+        }
+        self
+    }
+
     /// Check values that parse but make no sense; the error names the key (`recon.KEY`).
     pub fn validate(&self) -> Result<(), String> {
         let finite_ge0 = |v: f64, k: &str| crate::validate::non_negative(&format!("recon.{k}"), v);
