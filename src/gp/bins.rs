@@ -1,6 +1,7 @@
 //! Aggregation of dense depth points into small square bins (count, centroid, mean, spread),
 //! so memory grows with the surveyed area rather than the number of pings, and a bin enters
-//! the GP as one observation with noise `σn²/count`.
+//! the GP as one observation: its points' precision-weighted mean when they carry their own
+//! noise, else their mean with noise `σn²/count`.
 
 use std::collections::{BTreeMap, BTreeSet};
 
@@ -212,7 +213,7 @@ impl Bins {
         self.bins.values()
     }
 
-    /// One observation per bin at its centroid, depth = bin mean.
+    /// One observation per bin (see `push_bin`).
     pub fn to_training(&self) -> TrainingSet {
         let mut t = TrainingSet::default();
         for b in self.bins.values() {
@@ -265,7 +266,23 @@ impl Bins {
     }
 }
 
+/// A bin as one GP observation. Points that all carry their own noise enter as their
+/// precision-weighted observation (a precise near-range point is not swamped by a noisy
+/// far-range one of another line sharing the bin; centroid and depth share the weights, so
+/// it stays exact on a plane); points of the model's noise as their plain mean with `σn²/c`,
+/// which learning differentiates through. A bin mixing both (a rare merge of sources) keeps the
+/// plain mean and the exact variance of that mean, because the best weights would need σn.
 fn push_bin(t: &mut TrainingSet, b: &Bin) {
+    if b.model_noise_count == 0 && b.known_w > 0.0 {
+        let w = b.known_w;
+        t.push(
+            [b.known_wx / w, b.known_wy / w, 0.0],
+            b.known_wz / w,
+            0.0,
+            1.0 / w,
+        );
+        return;
+    }
     let (x, y) = b.centroid();
     let (s, f) = b.noise();
     t.push([x, y, 0.0], b.mean_depth(), s, f);
@@ -327,6 +344,27 @@ mod tests {
         assert!(b.take_changed().is_empty());
         let bin = b.iter().nth(1).unwrap();
         assert!((bin.spread() - (2.0f64 / 3.0).sqrt()).abs() < 1e-12);
+    }
+
+    #[test]
+    fn a_bin_of_points_with_their_own_noise_enters_as_its_weighted_observation() {
+        // A precise near-range point and a noisy far-range point of another line in one bin:
+        // the observation stays close to the precise one, its variance below the better one's.
+        let mut b = Bins::new(1.0);
+        let mut near = DepthPoint::new(0.2, 0.5, 10.0);
+        near.noise_var = Some(0.01);
+        let mut far = DepthPoint::new(0.8, 0.5, 13.0);
+        far.noise_var = Some(1.0);
+        b.add(&near);
+        b.add(&far);
+        let t = b.to_training();
+        let w = 100.0 + 1.0;
+        let close = |a: f64, e: f64| (a - e).abs() < 1e-12;
+        assert!(close(t.depths[0], (1000.0 + 13.0) / w), "{}", t.depths[0]);
+        assert!(close(t.inputs[0][0], (20.0 + 0.8) / w));
+        assert!(close(t.noise_fixed[0], 1.0 / w) && t.noise_scale[0] == 0.0);
+        // The plain mean would have said 11.5 m with variance 0.2525.
+        assert!((t.depths[0] - 10.0).abs() < 0.05);
     }
 
     #[test]
