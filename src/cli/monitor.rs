@@ -60,8 +60,12 @@ pub fn state_line(t: f64, s: &VehicleState) -> String {
 
 pub fn run(args: Args, cfg: &Config) -> anyhow::Result<()> {
     let link = &cfg.link;
-    let addr_text = args.link.clone().unwrap_or_else(|| link.address.clone());
-    let addr = Address::parse(&addr_text).map_err(|e| anyhow::anyhow!("--link: {e}"))?;
+    let addr: Address = args
+        .link
+        .as_deref()
+        .unwrap_or(&link.address)
+        .parse()
+        .map_err(|e| anyhow::anyhow!("--link: {e}"))?;
     if let Some(d) = args.duration {
         if !(d.is_finite() && d >= 0.0) {
             anyhow::bail!("--duration: must be a non-negative number of seconds");
@@ -87,11 +91,11 @@ pub fn run(args: Args, cfg: &Config) -> anyhow::Result<()> {
     };
     let (link_opts, rt) = crate::cli::upload::link_runtime(link)?;
     rt.block_on(async {
-        let io = LinkIo::connect(addr, link_opts)
+        let io = LinkIo::connect(addr.clone(), link_opts)
             .await
             .map_err(|e| crate::cli::Failed {
                 code: 3,
-                msg: format!("{addr_text}: {e}"),
+                msg: format!("{addr}: {e}"),
             })?;
         let (commands, cmd_rx) = mpsc::channel(4);
         let (ev_tx, mut events) = mpsc::channel(256);

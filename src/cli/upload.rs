@@ -73,8 +73,12 @@ fn failed(code: u8, msg: impl std::fmt::Display) -> anyhow::Error {
 
 pub fn run(args: Args, cfg: &Config) -> anyhow::Result<()> {
     let link = &cfg.link;
-    let addr_text = args.link.clone().unwrap_or_else(|| link.address.clone());
-    let addr = Address::parse(&addr_text).map_err(|e| anyhow::anyhow!("--link: {e}"))?;
+    let addr: Address = args
+        .link
+        .as_deref()
+        .unwrap_or(&link.address)
+        .parse()
+        .map_err(|e| anyhow::anyhow!("--link: {e}"))?;
     let plan = PlanFile::read(&args.plan)?;
     let origin = match (args.origin, plan.origin) {
         (Some(o), _) => o,
@@ -122,9 +126,9 @@ pub fn run(args: Args, cfg: &Config) -> anyhow::Result<()> {
     };
     let n = mission.items.len();
     let outcome = rt.block_on(async {
-        let io = LinkIo::connect(addr, link_opts)
+        let io = LinkIo::connect(addr.clone(), link_opts)
             .await
-            .map_err(|e| failed(3, format!("{addr_text}: {e}")))?;
+            .map_err(|e| failed(3, format!("{addr}: {e}")))?;
         let (commands, cmd_rx) = mpsc::channel(4);
         let (ev_tx, mut events) = mpsc::channel(64);
         let (state_tx, _state) = watch::channel(VehicleState::default());
@@ -148,7 +152,7 @@ pub fn run(args: Args, cfg: &Config) -> anyhow::Result<()> {
             let Ok(Some((sys, comp))) = found.await else {
                 return Err(failed(
                     3,
-                    format!("{addr_text}: no heartbeat from the autopilot within {wait:.1} s"),
+                    format!("{addr}: no heartbeat from the autopilot within {wait:.1} s"),
                 ));
             };
             tracing::info!(sys, comp, items = n, "uploading");

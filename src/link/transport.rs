@@ -74,6 +74,26 @@ impl Address {
     }
 }
 
+impl std::str::FromStr for Address {
+    type Err = String;
+
+    fn from_str(s: &str) -> Result<Address, String> {
+        Address::parse(s)
+    }
+}
+
+/// The address as it is written (`serial:PATH:BAUD`, …), so messages name it the way the
+/// user typed it and `to_string()` parses back to the same address.
+impl std::fmt::Display for Address {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            Address::Serial { path, baud } => write!(f, "serial:{path}:{baud}"),
+            Address::UdpOut { host, port } => write!(f, "udpout:{host}:{port}"),
+            Address::TcpOut { host, port } => write!(f, "tcpout:{host}:{port}"),
+        }
+    }
+}
+
 /// How the link behaves; see [`LinkOptions::from_config`].
 #[derive(Debug, Clone)]
 pub struct LinkOptions {

@@ -34,6 +34,20 @@ fn addresses_parse_and_bad_ones_say_why() {
 }
 
 #[test]
+fn an_address_prints_as_written_and_parses_back() {
+    for text in [
+        "serial:/dev/ttyUSB0:115200",
+        "serial:/dev/serial/by-id/usb-FTDI:if00:57600",
+        "udpout:127.0.0.1:14550",
+        "tcpout:localhost:5760",
+    ] {
+        let a: Address = text.parse().unwrap();
+        assert_eq!(a.to_string(), text);
+        assert_eq!(a.to_string().parse::<Address>(), Ok(a));
+    }
+}
+
+#[test]
 fn disconnect_errors_are_recognised() {
     for code in [libc::EIO, libc::ENXIO] {
         assert!(is_disconnect(&io::Error::from_raw_os_error(code)));
