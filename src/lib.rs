@@ -99,6 +99,7 @@ pub mod geo;
 pub mod gp;
 pub mod grid;
 pub mod journal;
+pub mod jsonfile;
 pub mod lakebed;
 pub mod link;
 pub mod mission;

@@ -81,20 +81,20 @@ impl Hyper {
 
     /// Read and validate a hyperparameters JSON file; errors name the file (and line).
     pub fn read_json(path: &Path) -> Result<Self, InputError> {
-        let text = std::fs::read_to_string(path).map_err(|e| InputError::io(path, e))?;
-        Self::parse_json(&text, path)
+        Self::checked(crate::jsonfile::read(path)?, path)
     }
 
     pub fn parse_json(text: &str, path: &Path) -> Result<Self, InputError> {
-        let h: Hyper = serde_json::from_str(text)
-            .map_err(|e| InputError::parse(path, e.line().max(1), e.to_string()))?;
+        Self::checked(crate::jsonfile::parse(text, path)?, path)
+    }
+
+    fn checked(h: Hyper, path: &Path) -> Result<Self, InputError> {
         h.validate().map_err(|m| InputError::invalid(path, m))?;
         Ok(h)
     }
 
     pub fn write_json(&self, path: &Path) -> Result<(), InputError> {
-        let text = serde_json::to_string_pretty(self).expect("Hyper serialises");
-        std::fs::write(path, text + "\n").map_err(|e| InputError::io(path, e))
+        crate::jsonfile::write(path, self)
     }
 }
 

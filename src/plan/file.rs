@@ -66,9 +66,7 @@ impl PlanFile {
 
     /// Read and check a plan: every coordinate finite, no zero-length dive.
     pub fn read(path: &Path) -> Result<PlanFile, InputError> {
-        let text = std::fs::read_to_string(path).map_err(|e| InputError::io(path, e))?;
-        let plan: PlanFile = serde_json::from_str(&text)
-            .map_err(|e| InputError::parse(path, e.line(), e.to_string()))?;
+        let plan: PlanFile = crate::jsonfile::read(path)?;
         for (k, d) in plan.dives.iter().enumerate() {
             if !d.start.iter().chain(d.end.iter()).all(|v| v.is_finite()) {
                 return Err(InputError::invalid(
@@ -87,8 +85,7 @@ impl PlanFile {
     }
 
     pub fn write(&self, path: &Path) -> Result<(), InputError> {
-        let text = serde_json::to_string_pretty(self).expect("plan serialises");
-        std::fs::write(path, text + "\n").map_err(|e| InputError::io(path, e))
+        crate::jsonfile::write(path, self)
     }
 }
 
