@@ -96,7 +96,16 @@ pub(crate) fn run_bounded(cmd: &mut Command) -> (bool, String, String) {
         }
         std::thread::sleep(std::time::Duration::from_millis(50));
     };
-    let (o, e) = (o.join().unwrap(), e.join().unwrap());
+    let (o, mut e) = (o.join().unwrap(), e.join().unwrap());
+    // Say why it failed when the process itself said nothing.
+    match status {
+        None => e.push_str(&format!(
+            "\n(killed: still running after {} s)",
+            LIVENESS.as_secs()
+        )),
+        Some(s) if !s.success() => e.push_str(&format!("\n(exit status: {s})")),
+        Some(_) => {}
+    }
     (status.is_some_and(|s| s.success()), o, e)
 }
 
