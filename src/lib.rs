@@ -19,7 +19,8 @@
 //!
 //! ## Code map
 //! - [`geo`]: WGS84 ⇄ local ENU metres around a survey origin.
-//! - [`error`]: input errors that name file, line and key.
+//! - [`error`]: input errors that name file, line and key; [`jsonfile`]: reading and writing
+//!   the JSON files (plans, hyperparameters) with such errors.
 //! - [`csvtext`]: the numeric CSV reader behind the points and map formats.
 //! - [`points`]: the depth point type and the points CSV format.
 //! - [`grid`]: regular grids, the map CSV and ESRI ASCII grid formats.
