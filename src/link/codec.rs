@@ -15,9 +15,57 @@ use super::dialect::{max_payload_len, MavMessage};
 
 const STX_V1: u8 = 0xFE;
 const STX_V2: u8 = 0xFD;
-const V1_HEADER: usize = 6; // STX, len, seq, sys, comp, msgid
-const V2_HEADER: usize = 10; // STX, len, incompat, compat, seq, sys, comp, msgid×3
+/// Payload length: the byte after the start byte in both versions.
+const LEN_AT: usize = 1;
 const SIGNATURE_LEN: usize = 13; // link id, 6-byte timestamp, 6-byte signature
+
+/// Where a version's header fields sit, by name, so one decoding path serves both.
+struct Layout {
+    version: MavlinkVersion,
+    name: &'static str,
+    /// Header bytes before the payload, start byte included.
+    header: usize,
+    incompat_flags: Option<usize>,
+    sequence: usize,
+    system: usize,
+    component: usize,
+    msgid: usize,
+    msgid_len: usize,
+}
+
+impl Layout {
+    fn msgid(&self, data: &[u8]) -> u32 {
+        let mut id = [0u8; 4];
+        id[..self.msgid_len].copy_from_slice(&data[self.msgid..self.msgid + self.msgid_len]);
+        u32::from_le_bytes(id)
+    }
+}
+
+/// STX, len, seq, sys, comp, msgid.
+const V1: Layout = Layout {
+    version: MavlinkVersion::V1,
+    name: "MAVLink 1",
+    header: 6,
+    incompat_flags: None,
+    sequence: 2,
+    system: 3,
+    component: 4,
+    msgid: 5,
+    msgid_len: 1,
+};
+
+/// STX, len, incompat, compat, seq, sys, comp, msgid×3.
+const V2: Layout = Layout {
+    version: MavlinkVersion::V2,
+    name: "MAVLink 2",
+    header: 10,
+    incompat_flags: Some(2),
+    sequence: 4,
+    system: 5,
+    component: 6,
+    msgid: 7,
+    msgid_len: 3,
+};
 const IFLAG_SIGNED: u8 = 0x01;
 /// Compact the buffer once this many consumed bytes sit at its front.
 const COMPACT_AT: usize = 4096;
@@ -258,84 +306,33 @@ impl FrameDecoder {
             self.skip_garbage(pos);
             return Step::Again;
         }
-        if data[0] == STX_V2 {
-            self.step_v2()
-        } else {
-            self.step_v1()
-        }
+        self.step_frame(if data[0] == STX_V2 { &V2 } else { &V1 })
     }
 
-    fn step_v1(&mut self) -> Step {
+    /// The candidate frame at `start`, of either version: its fields are read through the
+    /// version's [`Layout`], so both take the same checks in the same order.
+    fn step_frame(&mut self, l: &Layout) -> Step {
         let data = &self.buf[self.start..];
-        if data.len() < V1_HEADER {
+        // MAVLink 2's flags are judged as soon as they arrive (an unsupported one means the
+        // length cannot be trusted either); MAVLink 1 has none.
+        let flags_known = l.incompat_flags.map_or(0, |at| at + 1);
+        if data.len() < flags_known.max(LEN_AT + 1) {
             return Step::Wait;
         }
-        let len = data[1] as usize;
-        let total = V1_HEADER + len + 2;
-        let msgid = data[5] as u32;
-        if self.reject_bad_header(msgid, len, total) {
-            return Step::Again;
-        }
-        let data = &self.buf[self.start..];
-        if data.len() < total {
-            return Step::Wait;
-        }
-        let crc = u16::from_le_bytes([data[total - 2], data[total - 1]]);
-        if crc != calculate_crc(&data[1..V1_HEADER + len], MavMessage::extra_crc(msgid)) {
-            self.drops.bad_crc += 1;
-            tracing::debug!(msgid, "MAVLink 1 frame with bad CRC dropped");
-            self.reject(total);
-            return Step::Again;
-        }
-        let header = MavHeader {
-            sequence: data[2],
-            system_id: data[3] as u32,
-            component_id: data[4],
-        };
-        if self.opts.reject_v1 {
-            self.drops.v1_rejected += 1;
-            self.start += total;
-            return Step::Again;
-        }
-        match MavMessage::parse(MavlinkVersion::V1, msgid, &data[V1_HEADER..V1_HEADER + len]) {
-            Ok(message) => {
-                self.accept(total);
-                self.v1_frames += 1;
-                Step::Frame(Frame {
-                    version: MavlinkVersion::V1,
-                    header,
-                    message,
-                    signed: false,
-                })
-            }
-            Err(e) => {
-                self.drops.bad_payload += 1;
-                tracing::debug!(msgid, error = %e, "MAVLink 1 payload did not decode");
-                self.start += total;
-                Step::Again
-            }
-        }
-    }
-
-    fn step_v2(&mut self) -> Step {
-        let data = &self.buf[self.start..];
-        if data.len() < 3 {
-            return Step::Wait;
-        }
-        let len = data[1] as usize;
-        let iflags = data[2];
+        let len = data[LEN_AT] as usize;
+        let iflags = l.incompat_flags.map_or(0, |at| data[at]);
         if iflags & !IFLAG_SIGNED != 0 {
             self.drops.unsupported_flags += 1;
-            self.reject(V2_HEADER + len + 2);
+            self.reject(l.header + len + 2);
             return Step::Again;
         }
         let signed = iflags & IFLAG_SIGNED != 0;
-        let body = V2_HEADER + len + 2;
+        let body = l.header + len + 2;
         let total = body + if signed { SIGNATURE_LEN } else { 0 };
-        if data.len() < V2_HEADER {
+        if data.len() < l.header {
             return Step::Wait;
         }
-        let msgid = u32::from_le_bytes([data[7], data[8], data[9], 0]);
+        let msgid = l.msgid(data);
         if self.reject_bad_header(msgid, len, total) {
             return Step::Again;
         }
@@ -344,23 +341,28 @@ impl FrameDecoder {
             return Step::Wait;
         }
         let crc = u16::from_le_bytes([data[body - 2], data[body - 1]]);
-        if crc != calculate_crc(&data[1..V2_HEADER + len], MavMessage::extra_crc(msgid)) {
+        if crc != calculate_crc(&data[1..l.header + len], MavMessage::extra_crc(msgid)) {
             self.drops.bad_crc += 1;
-            tracing::debug!(msgid, "MAVLink 2 frame with bad CRC dropped");
+            tracing::debug!(msgid, version = l.name, "frame with bad CRC dropped");
             self.reject(total);
             return Step::Again;
         }
         let header = MavHeader {
-            sequence: data[4],
-            system_id: data[5] as u32,
-            component_id: data[6],
+            sequence: data[l.sequence],
+            system_id: data[l.system] as u32,
+            component_id: data[l.component],
         };
         // From here the CRC vouches for the frame's extent: a rejection skips all of it.
+        if l.version == MavlinkVersion::V1 && self.opts.reject_v1 {
+            self.drops.v1_rejected += 1;
+            self.start += total;
+            return Step::Again;
+        }
         if let Some(key) = &self.opts.key {
             if signed {
                 let sig = &data[body..total];
                 let ts = u64::from_le_bytes([sig[1], sig[2], sig[3], sig[4], sig[5], sig[6], 0, 0]);
-                let stream = (sig[0], data[5], data[6]);
+                let stream = (sig[0], data[l.system], data[l.component]);
                 let last = self
                     .streams
                     .iter()
@@ -379,16 +381,20 @@ impl FrameDecoder {
                     None => self.streams.push((stream, ts)),
                 }
             } else if self.opts.require_signed {
+                // MAVLink 1 cannot be signed: required signing drops it too.
                 self.drops.unsigned += 1;
                 self.start += total;
                 return Step::Again;
             }
         }
-        match MavMessage::parse(MavlinkVersion::V2, msgid, &data[V2_HEADER..V2_HEADER + len]) {
+        match MavMessage::parse(l.version, msgid, &data[l.header..l.header + len]) {
             Ok(message) => {
                 self.accept(total);
+                if l.version == MavlinkVersion::V1 {
+                    self.v1_frames += 1;
+                }
                 Step::Frame(Frame {
-                    version: MavlinkVersion::V2,
+                    version: l.version,
                     header,
                     message,
                     signed,
@@ -396,7 +402,7 @@ impl FrameDecoder {
             }
             Err(e) => {
                 self.drops.bad_payload += 1;
-                tracing::debug!(msgid, error = %e, "MAVLink 2 payload did not decode");
+                tracing::debug!(msgid, version = l.name, error = %e, "payload did not decode");
                 self.start += total;
                 Step::Again
             }

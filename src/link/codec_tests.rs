@@ -165,6 +165,28 @@ fn mavlink1_frames_are_decoded_or_rejected_by_option() {
     assert_eq!(dec.drops().v1_rejected, 1);
 }
 
+/// Regression: MAVLink 1 frames took their own path, which skipped the signing checks, so
+/// with `require_signed` (and `accept_mavlink1`, the default) an unsigned v1 frame got in.
+#[test]
+fn required_signing_drops_mavlink1_frames_which_cannot_be_signed() {
+    let key = SigningKey([3; 32]);
+    let mut dec = FrameDecoder::with_options(DecoderOptions {
+        key: Some(key.clone()),
+        require_signed: true,
+        reject_v1: false,
+    });
+    assert!(decode_all(&hex(PY_V1), 1, &mut dec).is_empty());
+    assert_eq!((dec.drops().unsigned, dec.v1_frames()), (1, 0));
+    // With a key but signing not required, v1 is still accepted (counted).
+    let mut dec = FrameDecoder::with_options(DecoderOptions {
+        key: Some(key),
+        require_signed: false,
+        reject_v1: false,
+    });
+    assert_eq!(decode_all(&hex(PY_V1), 1, &mut dec).len(), 1);
+    assert_eq!(dec.v1_frames(), 1);
+}
+
 #[test]
 fn unknown_messages_and_flags_are_counted() {
     let mut s = hex(PY_HEARTBEAT);

@@ -78,7 +78,7 @@ pub struct LinkConfig {
     pub signing_key_file: String,
     /// Signing link id of our outgoing frames.
     pub signing_link_id: u8,
-    /// With a key: drop unsigned incoming frames.
+    /// With a key: drop unsigned incoming frames (MAVLink 1 ones too: they cannot be signed).
     pub require_signed: bool,
     /// Accept MAVLink 1 frames (they are counted either way).
     pub accept_mavlink1: bool,
