@@ -269,8 +269,9 @@ fn recon_of_a_recorded_dive_over_a_rough_bed_stays_near_the_truth() {
             "paper-site",
             "[10,25],\"end\":[90,25]",
             [1.05, 2.2, 2.0],
-            // 0.90 measured (recon4, the tilt variance; was 0.73).
-            0.88,
+            // 0.94 measured (the undetermined gain's spread; recon4's tilt variance 0.90;
+            // was 0.73).
+            0.92,
         ),
         (
             bathyplan::lakebed::Lakebed::built_in("ridge").unwrap(),

@@ -78,6 +78,12 @@ pub struct ReconStats {
     /// Sides with no clear water-to-bed step (not dropped: the altitude anchors them).
     pub sides_without_first_return: u64,
     pub anchors_used: u64,
+    /// Sides with a DVL anchor on which this ping's gain was calibrated.
+    pub sides_gain_calibrated: u64,
+    /// Sides with a DVL anchor that did not determine the gain (the profile's depth there
+    /// does not cross the anchor for gains 0.5–2, e.g. an anchor near nadir on an up-slope):
+    /// they keep gain 1, and their points carry the depth spread of the whole gain range.
+    pub sides_gain_undetermined: u64,
     pub samples_water_column: u64,
     pub samples_shadow: u64,
     pub samples_non_finite: u64,
@@ -178,6 +184,9 @@ pub struct Reconstructor {
     scratch: Vec<f32>,
     /// Per side: the integrated profile.
     prof: [Vec<ProfPt>; 2],
+    /// Per side: the profiles at the ends of the gain range (0.5, 2), kept when the anchor
+    /// did not determine the gain, so its points can carry the spread between them.
+    gain_ends: [Option<(Vec<ProfPt>, Vec<ProfPt>)>; 2],
     /// Smoothing scratch.
     tbar: Vec<f64>,
     prefix: Vec<(f64, u32)>,
@@ -226,6 +235,7 @@ impl Reconstructor {
             sm: [Vec::new(), Vec::new()],
             scratch: Vec::new(),
             prof: [Vec::new(), Vec::new()],
+            gain_ends: [None, None],
             tbar: Vec::new(),
             prefix: Vec::new(),
             qbuf: Vec::new(),

@@ -84,8 +84,11 @@ impl Reconstructor {
                 };
                 // Depth at the anchor rises with the gain: bisect on log(gain).
                 let (mut lo, mut hi) = (0.5f64.ln(), 2.0f64.ln());
-                if let (Some(m_lo), Some(m_hi)) = (miss(self, lo.exp()), miss(self, hi.exp())) {
-                    if m_lo < 0.0 && m_hi > 0.0 {
+                let m_lo = miss(self, lo.exp());
+                let prof_lo = self.prof[si].clone();
+                let m_hi = miss(self, hi.exp());
+                match (m_lo, m_hi) {
+                    (Some(m_lo), Some(m_hi)) if m_lo < 0.0 && m_hi > 0.0 => {
                         for _ in 0..14 {
                             let mid = 0.5 * (lo + hi);
                             match miss(self, mid.exp()) {
@@ -95,6 +98,14 @@ impl Reconstructor {
                             }
                         }
                         gains[si] = (0.5 * (lo + hi)).exp();
+                        self.stats.sides_gain_calibrated += 1;
+                    }
+                    // The anchor does not pin the gain (recon5 traced a demo ping whose
+                    // up-slope side kept gain 1 and rose at the slope limit to 1 m below the
+                    // vehicle): keep gain 1 but do not claim it, see `gain_var`.
+                    _ => {
+                        self.gain_ends[si] = Some((prof_lo, self.prof[si].clone()));
+                        self.stats.sides_gain_undetermined += 1;
                     }
                 }
             }
@@ -128,6 +139,7 @@ impl Reconstructor {
             // sample) and the fusion, with the wide `regional_slope_no_dvl_deg` prior, says
             // only how uncertain they are.
             let fused_depth = self.dvl_seen;
+            let ends = self.gain_ends[si].take();
             for ((p, o), &(dz, zvar)) in self.prof[si]
                 .iter()
                 .zip(&self.obs)
@@ -145,6 +157,9 @@ impl Reconstructor {
                 };
                 let slope2 = (p.tan_a * p.tan_a).min(tan_max2);
                 let mut var = zvar + pos_var * slope2 + (growth * u).powi(2) + p.tilt_var;
+                if let Some((lo, hi)) = &ends {
+                    var += gain_var(lo, hi, u, g.cos_p);
+                }
                 if p.after_shadow {
                     var += shadow_var;
                 }
@@ -179,14 +194,7 @@ impl Reconstructor {
 
     /// Depth of the current profile at ground range `u`, linearly interpolated.
     fn profile_depth_at(&self, si: usize, g: &PingGeom, u: f64) -> Option<f64> {
-        let prof = &self.prof[si];
-        let j = prof.partition_point(|p| p.u < u);
-        if j == 0 || j >= prof.len() {
-            return None;
-        }
-        let (p, q) = (prof[j - 1], prof[j]);
-        let f = (u - p.u) / (q.u - p.u).max(1e-9);
-        Some(g.sz + (p.v + (q.v - p.v) * f) * g.cos_p)
+        slant_at(&self.prof[si], u).map(|v| g.sz + v * g.cos_p)
     }
 
     /// Smooth side `si` along range against speckle, as the ratio `q` of intensity to its
@@ -365,5 +373,32 @@ mod tests {
         // Bad geometry gives nothing rather than a NaN.
         assert_eq!(bridge_var(p, f64::NAN, 1.0), 0.0);
         assert_eq!(bridge_var(p, 1.0, f64::INFINITY), 0.0);
+    }
+}
+
+/// Fan-plane slant depth of a profile at ground range `u`, linearly interpolated.
+fn slant_at(prof: &[super::ProfPt], u: f64) -> Option<f64> {
+    let j = prof.partition_point(|p| p.u < u);
+    if j == 0 || j >= prof.len() {
+        return None;
+    }
+    let (p, q) = (prof[j - 1], prof[j]);
+    let f = (u - p.u) / (q.u - p.u).max(1e-9);
+    Some(p.v + (q.v - p.v) * f)
+}
+
+/// Depth variance at ground range `u` of a side whose gain its anchor did not determine:
+/// the gain is taken as uniform in log over the calibration's range (0.5–2), and the depth
+/// as linear in it between the two end profiles, so the variance is their spread² / 12.
+/// Where an end profile stops short, its last depth stands for the rest (the spread only
+/// grows outward).
+pub(super) fn gain_var(lo: &[super::ProfPt], hi: &[super::ProfPt], u: f64, cos_p: f64) -> f64 {
+    let at = |prof: &[super::ProfPt]| match slant_at(prof, u) {
+        Some(v) => Some(v),
+        None => prof.last().filter(|p| p.u < u).map(|p| p.v),
+    };
+    match (at(lo), at(hi)) {
+        (Some(a), Some(b)) => ((b - a) * cos_p).powi(2) / 12.0,
+        _ => 0.0,
     }
 }

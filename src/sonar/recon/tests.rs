@@ -208,6 +208,92 @@ fn a_dvl_anchor_removes_a_gain_drift() {
 }
 
 #[test]
+fn an_anchor_that_does_not_determine_the_gain_widens_that_sides_variance() {
+    // As `a_dvl_anchor_removes_a_gain_drift`; the anchor is either one the profile meets
+    // (10 m: the gain is calibrated) or one no gain in 0.5–2 reaches (6 m, far above the
+    // bed at 4 m out): then the side keeps gain 1, is counted, and its points say so.
+    let run = |anchor_depth: f64| {
+        let mut r = Reconstructor::new(cfg(), frame());
+        let mut out = Vec::new();
+        for k in 0..10 {
+            r.push_ping_into(
+                &flat_ping(k, 8.0, [1.0, 1.0]),
+                &pose(k, 0.0, Some(8.0)),
+                &[],
+                &mut out,
+            );
+        }
+        out.clear();
+        let a = Anchor {
+            side: Side::Starboard,
+            ground_range: 4.0,
+            depth: anchor_depth,
+            std: 0.05,
+        };
+        r.push_ping_into(
+            &flat_ping(10, 8.0, [1.0, 1.1]),
+            &pose(10, 0.0, Some(8.0)),
+            &[a],
+            &mut out,
+        );
+        // Far starboard points (x > 0 is starboard for heading north) and far port ones.
+        let far_var = |side: f64| {
+            let v: Vec<f64> = out
+                .iter()
+                .filter(|p| side * p.x > 10.0)
+                .filter_map(|p| p.noise_var)
+                .collect();
+            v.iter().sum::<f64>() / v.len().max(1) as f64
+        };
+        (r.stats(), far_var(1.0), far_var(-1.0))
+    };
+    let (cal, cal_stbd, cal_port) = run(10.0);
+    let (free, free_stbd, free_port) = run(6.0);
+    assert_eq!(
+        (cal.sides_gain_calibrated, cal.sides_gain_undetermined),
+        (1, 0)
+    );
+    assert_eq!(
+        (free.sides_gain_calibrated, free.sides_gain_undetermined),
+        (0, 1)
+    );
+    assert!(free_stbd > 2.0 * cal_stbd, "{free_stbd} vs {cal_stbd}");
+    // The other side, without an anchor, is untouched.
+    assert!(
+        (free_port - cal_port).abs() <= 1e-9 * cal_port,
+        "{free_port} vs {cal_port}"
+    );
+}
+
+#[test]
+fn gain_spread_variance_is_the_end_profiles_spread_squared_over_twelve() {
+    use super::profile::gain_var;
+    let prof = |slope: f64| -> Vec<ProfPt> {
+        (0..=10)
+            .map(|k| ProfPt {
+                u: k as f64,
+                v: 5.0 + slope * k as f64,
+                tan_a: 0.0,
+                lit: true,
+                after_shadow: false,
+                slope: f64::NAN,
+                slope_var: 0.0,
+                tilt_var: 0.0,
+            })
+            .collect()
+    };
+    let (lo, hi) = (prof(0.1), prof(0.3));
+    let close = |a: f64, e: f64| (a - e).abs() < 1e-12;
+    // At 5 m the end profiles are 1 m apart (fan-plane), cos 0.8 of it vertical.
+    assert!(close(gain_var(&lo, &hi, 5.0, 0.8), 0.64 / 12.0));
+    // Beyond both ends their last depths stand: 2 m apart.
+    assert!(close(gain_var(&lo, &hi, 14.0, 1.0), 4.0 / 12.0));
+    // Identical ends: nothing added; before the first sample: nothing.
+    assert_eq!(gain_var(&lo, &lo, 5.0, 1.0), 0.0);
+    assert_eq!(gain_var(&lo, &hi, -1.0, 1.0), 0.0);
+}
+
+#[test]
 fn dvl_beam_footprints_become_side_anchors() {
     let c = ReconConfig::default();
     let rec = DvlRecord {

@@ -381,7 +381,9 @@ fn terrain_report() {
 /// the 2-D inversion of a 3-D bed leave the far-range shading of rough beds undetermined),
 /// steep planes are still not followed beyond 15 m. `recon4` added the nadir's bridge
 /// variance between the DVL footprints and a cross-track tilt variance to the points' σ
-/// (depths unchanged): the in-2σ lows below are recon4's.
+/// (depths unchanged): the in-2σ lows below are recon4's, except where a side's DVL anchor
+/// does not determine its gain, whose points now carry the spread of the gain range (the
+/// lead, after recon5 traced it; depths unchanged: plane-25 and channels).
 pub const BOUNDS: [(&str, f64, f64, f64, f64); 11] = [
     // 0.15 m absolute (checked < 0.2 below) / bias 0.02 / 100 %.
     ("plane-0", f64::INFINITY, 0.2, 0.9, 1.0),
@@ -392,8 +394,9 @@ pub const BOUNDS: [(&str, f64, f64, f64, f64); 11] = [
     ("plane-10", 0.4, 0.3, 0.95, 1.0),
     // 0.36 / 0.43 (not met) / 98 % at 20–30 m (recon4; was 68 %, per seed 98 %).
     ("plane-15", 0.45, 0.5, 0.95, 1.0),
-    // 0.50 / 0.91 (not met) / 82 % at 20–30 m (recon4, per seed 59–97 %; was 5 %).
-    ("plane-25", 0.6, 1.1, 0.78, 1.0),
+    // 0.50 / 0.91 (not met) / 100 % in every band (the undetermined gain's spread; recon4
+    // 82 % at 20–30 m, per seed 59–97 %; was 5 %).
+    ("plane-25", 0.6, 1.1, 0.95, 1.0),
     // 1.51 (was 1.67) / 0.02 / 99 %: 0.23 m against a flat guess of 0.15 m.
     ("fractal-gentle", 1.6, 0.2, 0.9, 1.0),
     // 1.04 (was 1.15) / 0.06 / 97 % (recon4, the nadir's bridge variance; was 91 %, its
@@ -401,8 +404,9 @@ pub const BOUNDS: [(&str, f64, f64, f64, f64); 11] = [
     ("fractal-moderate", 1.12, 0.2, 0.94, 1.0),
     // 1.01 (was 1.20) / 0.07 / 87 % (recon4, per seed 85–86 %; was 84 %).
     ("fractal-rugged", 1.1, 0.2, 0.84, 1.0),
-    // 1.08 (was 1.15) / 0.50 / 87 % (recon4, per seed 80–92 %; was 69 %).
-    ("channels", 1.15, 0.6, 0.84, 1.0),
+    // 1.08 (was 1.15) / 0.50 / 90 % (the undetermined gain's spread, per seed 87–99 %;
+    // recon4 87 %; was 69 %).
+    ("channels", 1.15, 0.6, 0.88, 1.0),
     // 0.93 (was 1.09) / 0.05 / 96 % (was 87 %).
     ("terraces", 1.0, 0.2, 0.9, 1.0),
     // 0.97 (was 1.08) / 0.11 / 97 % (recon4, per seed 91–96 %; was 88 %).
