@@ -5,7 +5,7 @@
 use std::time::Instant;
 
 use bathyplan::gp::example::{sonar_points, Swath, Track};
-use bathyplan::gp::{DepthMap, Hyper, MapConfig};
+use bathyplan::gp::{DepthMap, Hyper, MapConfig, MapMethod};
 use bathyplan::grid::Grid;
 use bathyplan::lakebed::Lakebed;
 
@@ -20,7 +20,23 @@ fn vm_hwm() -> String {
         .unwrap_or_else(|| "VmHWM unknown".into())
 }
 
+/// CPU seconds of this process.
+fn cpu_seconds() -> f64 {
+    let mut ts = libc::timespec {
+        tv_sec: 0,
+        tv_nsec: 0,
+    };
+    // SAFETY: clock_gettime writes one timespec through a valid pointer.
+    unsafe { libc::clock_gettime(libc::CLOCK_PROCESS_CPUTIME_ID, &mut ts) };
+    ts.tv_sec as f64 + ts.tv_nsec as f64 * 1e-9
+}
+
 fn main() {
+    // RUST_LOG=bathyplan=debug shows the solver's iterations.
+    let _ = tracing_subscriber::fmt()
+        .with_env_filter(tracing_subscriber::EnvFilter::from_default_env())
+        .with_writer(std::io::stderr)
+        .try_init();
     if std::env::args().any(|a| a == "--list") {
         println!("map_1e6_cells_from_1e6_points: bench");
         return;
@@ -47,19 +63,30 @@ fn main() {
     );
     let grid = Grid::new(0.0, 0.0, 1000.0, 1000.0, 1.0).unwrap();
     let hyper = Hyper::new(1.5, 0.05, vec![12.0, 6.7]);
-    let t = Instant::now();
-    let mut m = DepthMap::new(grid, hyper, &MapConfig::default()).unwrap();
+    // BATHYPLAN_BENCH_METHOD = local | inducing picks the map method (default: the config's).
+    let mut cfg = MapConfig::default();
+    match std::env::var("BATHYPLAN_BENCH_METHOD").as_deref() {
+        Ok("local") => cfg.method = MapMethod::Local,
+        Ok("inducing") => cfg.method = MapMethod::Inducing,
+        Ok(other) => panic!("BATHYPLAN_BENCH_METHOD = {other}: local or inducing"),
+        Err(_) => {}
+    }
+    println!("method {:?}", cfg.method);
+    let (t, c0) = (Instant::now(), cpu_seconds());
+    let mut m = DepthMap::new(grid, hyper, &cfg).unwrap();
+    println!("inducing grid: {}", m.uses_inducing());
     m.insert(&pts);
     let t_insert = t.elapsed().as_secs_f64();
     drop(pts);
     let s = m.refresh().unwrap();
     let total = t.elapsed().as_secs_f64();
     println!(
-        "map_1e6_cells_from_1e6_points: {} cells, {} bins, insert {:.2} s, insert+refresh {:.2} s (target ≤ 20 s), total variance {:.1} m⁴, {}",
+        "map_1e6_cells_from_1e6_points: {} cells, {} bins, insert {:.2} s, insert+refresh {:.2} s wall (target ≤ 20 s), {:.2} s CPU, total variance {:.1} m⁴, {}",
         s.cells,
         s.bins,
         t_insert,
         total,
+        cpu_seconds() - c0,
         m.total_variance(),
         vm_hwm()
     );
@@ -75,14 +102,16 @@ fn main() {
         },
         4,
     );
-    let t = Instant::now();
+    let (t, c0) = (Instant::now(), cpu_seconds());
     m.insert(&transect);
     let s = m.refresh().unwrap();
     println!(
-        "refresh_after_one_100m_transect_in_1km_map: {} points, {} of {} cells recomputed, {:.3} s",
+        "refresh_after_one_100m_transect_in_1km_map: {} points, {} of {} cells recomputed, {:.3} s wall, {:.3} s CPU, {}",
         transect.len(),
         s.cells,
         grid.len(),
-        t.elapsed().as_secs_f64()
+        t.elapsed().as_secs_f64(),
+        cpu_seconds() - c0,
+        vm_hwm()
     );
 }

@@ -6,9 +6,9 @@ use serde::{Deserialize, Serialize};
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "lowercase")]
 pub enum MapMethod {
-    /// Inducing values on a grid of `inducing_spacing` length scales over the map (one dense
-    /// solve on the raw points, `gp::gridgp`); maps whose grid would exceed
-    /// `inducing_max_nodes` use the local method instead.
+    /// Inducing values on a grid of `inducing_spacing` length scales over the map, on the raw
+    /// points (`gp::gridgp`): one dense solve up to `inducing_max_nodes` nodes, beyond that
+    /// an iterative mean and windowed variances.
     Inducing,
     /// Local GPs on the `neighbours` nearest bins of each tile.
     Local,
@@ -24,7 +24,8 @@ pub struct MapConfig {
     pub inducing_spacing: f64,
     /// How far the inducing grid reaches beyond the map, length scales.
     pub inducing_margin: f64,
-    /// Largest inducing grid (nodes) the map solves densely; larger maps use the local method.
+    /// Largest inducing grid (nodes) the map solves densely; larger grids are solved
+    /// iteratively (`gp::gridgp`'s conjugate gradients and windows).
     pub inducing_max_nodes: usize,
     /// Points per local neighbourhood (the `--neighbours` default).
     pub neighbours: usize,

@@ -22,6 +22,10 @@
 //! (`φ* = gx ⊗ gy`), so the variance of a whole tile costs a few small matrix products
 //! instead of a triangular solve per cell.
 
+mod iterative;
+
+pub use iterative::{IterativeReport, IterativeSettings, IterativeState};
+
 use super::dense;
 use super::hyper::Hyper;
 use super::local::CellPrediction;
@@ -271,12 +275,9 @@ impl GridGp {
         (self.ex, self.ey) = (ex, ey);
     }
 
-    /// Factorise the posterior restricted to the nodes of `win` (the nodes outside are
-    /// held at their prior mean, zero).
-    pub fn solve(&self, win: Window, threads: usize) -> Result<WindowSolve, GpError> {
-        if win.is_empty() || win.i1 > self.nodes.nx || win.j1 > self.nodes.ny {
-            return Err(GpError::Invalid(format!("bad node window {win:?}")));
-        }
+    /// The posterior precision `P` restricted to the nodes of `win`, column-major `m × m`
+    /// (`m = win.len()`), lower triangle only (the strict upper triangle is zero).
+    fn assemble(&self, win: Window) -> Vec<f64> {
         let (wx, wy) = (win.i1 - win.i0, win.j1 - win.j0);
         let m = wx * wy;
         let g = self.nodes;
@@ -298,6 +299,28 @@ impl GridGp {
             }
             p[b * m + b] += 1.0;
         }
+        p
+    }
+
+    /// Whether any point's weight reaches the nodes of `win` (else `P` there is `I`).
+    fn has_data(&self, win: Window) -> bool {
+        let hw = 2 * self.nodes.nx - 1;
+        (2 * win.j0..2 * win.j1 - 1).any(|j| {
+            self.dens[j * hw + 2 * win.i0..j * hw + 2 * win.i1 - 1]
+                .iter()
+                .any(|&d| d != 0.0)
+        })
+    }
+
+    /// Factorise the posterior restricted to the nodes of `win` (the nodes outside are
+    /// held at their prior mean, zero).
+    pub fn solve(&self, win: Window, threads: usize) -> Result<WindowSolve, GpError> {
+        if win.is_empty() || win.i1 > self.nodes.nx || win.j1 > self.nodes.ny {
+            return Err(GpError::Invalid(format!("bad node window {win:?}")));
+        }
+        let m = win.len();
+        let g = self.nodes;
+        let mut p = self.assemble(win);
         if !dense::cholesky(&mut p, m, threads) {
             return Err(GpError::NotPositiveDefinite(0.0));
         }
@@ -343,7 +366,21 @@ impl GridGp {
     /// Predictions at the cell centres `xs × ys` (index `q·xs.len() + p` for `(xs[p],
     /// ys[q])`) from a window's solve: `mean = prior·w + a`, latent variance.
     pub fn predict(&self, sol: &WindowSolve, xs: &[f64], ys: &[f64]) -> Vec<CellPrediction> {
-        let win = sol.win;
+        let mean = Some((&sol.alpha_y[..], &sol.alpha_1[..]));
+        self.predict_in(sol.win, mean, Some(&sol.sigma), xs, ys)
+    }
+
+    /// [`GridGp::predict`] from the nodes of `win` only: the mean from `alpha = (α_y, α_1)`
+    /// over `win` (without it `a = 0, w = 1`), the variance from `sigma = P⁻¹` of `win`
+    /// (without it 0). Nodes outside `win` count as unconditioned (their prior stays).
+    fn predict_in(
+        &self,
+        win: Window,
+        alpha: Option<(&[f64], &[f64])>,
+        sigma: Option<&[f64]>,
+        xs: &[f64],
+        ys: &[f64],
+    ) -> Vec<CellPrediction> {
         let (wx, wy) = (win.i1 - win.i0, win.j1 - win.j0);
         let (px, py) = (xs.len(), ys.len());
         let g = self.nodes;
@@ -368,7 +405,29 @@ impl GridGp {
             }
             b
         };
-        let (by, b1) = (along_x(&sol.alpha_y), along_x(&sol.alpha_1));
+        let (by, b1) = match alpha {
+            Some((ay, a1)) => (along_x(ay), along_x(a1)),
+            None => (Vec::new(), Vec::new()),
+        };
+        let dot = |b: &[f64], p: usize, gq: &[f64]| -> f64 {
+            b[p * wy..(p + 1) * wy]
+                .iter()
+                .zip(gq)
+                .map(|(a, b)| a * b)
+                .sum()
+        };
+        let Some(sigma) = sigma else {
+            let mut out = Vec::with_capacity(px * py);
+            for q in 0..py {
+                let gq = &gy[q * wy..(q + 1) * wy];
+                out.extend((0..px).map(|p| CellPrediction {
+                    a: c * dot(&by, p, gq),
+                    w: 1.0 - c * dot(&b1, p, gq),
+                    variance: 0.0,
+                }));
+            }
+            return out;
+        };
         // Variance: U[p, (ja, b)] = Σ_ia gx[p, ia] Σ[(ia, ja), b], one product over all b for
         // a chunk of cell columns (the chunk bounds U's memory).
         const CHUNK: usize = 16;
@@ -414,7 +473,7 @@ impl GridGp {
                         gx.as_ptr().add(p0 * wx + s0),
                         wx as isize,
                         1,
-                        sol.sigma.as_ptr().add(wx * wy * (s0 + wx * jb) + s0),
+                        sigma.as_ptr().add(wx * wy * (s0 + wx * jb) + s0),
                         1,
                         wx as isize,
                         0.0,
@@ -451,16 +510,14 @@ impl GridGp {
                         v += gq[jb] * s;
                     }
                     let gy2: f64 = gq.iter().map(|v| v * v).sum();
-                    let dot = |b: &[f64]| -> f64 {
-                        b[p * wy..(p + 1) * wy]
-                            .iter()
-                            .zip(gq)
-                            .map(|(a, b)| a * b)
-                            .sum()
+                    let (a, w) = if alpha.is_some() {
+                        (c * dot(&by, p, gq), 1.0 - c * dot(&b1, p, gq))
+                    } else {
+                        (0.0, 1.0)
                     };
                     out[q * px + p] = CellPrediction {
-                        a: c * dot(&by),
-                        w: 1.0 - c * dot(&b1),
+                        a,
+                        w,
                         variance: (self.sf2 - self.c2 * gx2 * gy2 + self.c2 * v).max(0.0),
                     };
                 }

@@ -1,15 +1,15 @@
 //! The incremental [`DepthMap`]: depth points are binned as they arrive and, with
 //! `map.method = "inducing"`, added to an inducing grid (`gp::gridgp`) whose sums take each
-//! point in `O(1)`; [`DepthMap::refresh`] then re-solves that grid (one dense solve over the
-//! map, only when points arrived). With the local method (or a map too large for one dense
-//! solve, `map.inducing_max_nodes`) grid tiles near new data are marked dirty and only those
-//! are recomputed with the local GP. Pure computation (no I/O, no clock); tiles are spread
+//! point in `O(1)`; [`DepthMap::refresh`] then re-solves that grid only when points arrived
+//! (one dense solve up to `map.inducing_max_nodes` nodes, else a conjugate-gradient mean
+//! warm-started from the last one and windowed variances). With the local method grid tiles
+//! near new data are marked dirty and only those are recomputed with the local GP. Pure computation (no I/O, no clock); tiles are spread
 //! over `threads` scoped threads, each writing only its own cells, so the result is
 //! bit-identical to a serial run. `Send`, so the daemon can own one on its worker thread.
 
 use super::bins::Bins;
 use super::config::{MapConfig, MapMethod};
-use super::gridgp::{GridGp, Window};
+use super::gridgp::{GridGp, IterativeSettings, IterativeState, Window};
 use super::hyper::Hyper;
 use super::local::{CellPrediction, LocalGp};
 use super::GpError;
@@ -72,13 +72,16 @@ pub struct DepthMap {
     tile_wide: Vec<bool>,
     map: GridMap,
     dropped: u64,
-    /// The plain pass's inducing grid (`map.method = "inducing"`, small enough for a dense
-    /// solve), holding every accepted point.
+    /// The plain pass's inducing grid (`map.method = "inducing"`), holding every accepted
+    /// point.
     inducing: Option<GridGp>,
     /// Noise variance of points without their own, for the inducing grid (first pass's σn²).
     inducing_noise: f64,
     /// Points entered the inducing grid since the last refresh.
     inducing_dirty: bool,
+    /// The last iterative solve's weights (grids beyond `map.inducing_max_nodes`): the next
+    /// solve starts from them.
+    inducing_state: IterativeState,
 }
 
 impl DepthMap {
@@ -141,13 +144,20 @@ impl DepthMap {
                 let ls = [first.length_scales[0], first.length_scales[1]];
                 let (s, m) = (cfg.inducing_spacing, cfg.inducing_margin);
                 let nodes = super::gridgp::node_count(ls, bounds, s, m);
-                if nodes <= cfg.inducing_max_nodes {
+                if nodes <= super::gridgp::MAX_NODES {
+                    if nodes > cfg.inducing_max_nodes {
+                        tracing::debug!(
+                            nodes,
+                            max = cfg.inducing_max_nodes,
+                            "inducing grid beyond a dense solve: iterative mean, windowed variance"
+                        );
+                    }
                     Some(GridGp::new(first, bounds, s, m)?)
                 } else {
                     tracing::info!(
                         nodes,
-                        max = cfg.inducing_max_nodes,
-                        "inducing grid too large for a dense solve: the map uses local GPs"
+                        max = super::gridgp::MAX_NODES,
+                        "inducing grid too large: the map uses local GPs"
                     );
                     None
                 }
@@ -194,11 +204,12 @@ impl DepthMap {
             inducing,
             inducing_noise,
             inducing_dirty: false,
+            inducing_state: IterativeState::default(),
         })
     }
 
     /// Whether the plain pass uses the inducing grid (`map.method = "inducing"` and the grid
-    /// within `map.inducing_max_nodes`).
+    /// within `gridgp::MAX_NODES`).
     pub fn uses_inducing(&self) -> bool {
         self.inducing.is_some()
     }
@@ -454,7 +465,27 @@ impl DepthMap {
             stats.reused = 1;
             return Ok(());
         }
+        let g = self.grid;
+        let xs: Vec<f64> = (0..g.nx).map(|i| g.centre(i, 0).0).collect();
+        let ys: Vec<f64> = (0..g.ny).map(|j| g.centre(0, j).1).collect();
         let n = *gp.nodes();
+        if n.len() > self.cfg.inducing_max_nodes {
+            let settings = IterativeSettings::default();
+            let (pred, rep) =
+                gp.predict_iterative(&settings, &mut self.inducing_state, &xs, &ys, self.threads)?;
+            tracing::debug!(?rep, nodes = n.len(), "inducing grid refreshed iteratively");
+            if pred
+                .iter()
+                .any(|p| !(p.a.is_finite() && p.w.is_finite() && p.variance.is_finite()))
+            {
+                return Err(GpError::NonFinite("map prediction"));
+            }
+            self.first = pred;
+            self.inducing_dirty = false;
+            stats.tiles = 1;
+            stats.cells = g.len();
+            return Ok(());
+        }
         let win = Window {
             i0: 0,
             i1: n.nx,
@@ -465,9 +496,6 @@ impl DepthMap {
         // 5,000-cell benchmark map: 21 ms against 14 ms CPU per refresh at 528 nodes).
         let threads = if win.len() < 1000 { 1 } else { self.threads };
         let sol = gp.solve(win, threads)?;
-        let g = self.grid;
-        let xs: Vec<f64> = (0..g.nx).map(|i| g.centre(i, 0).0).collect();
-        let ys: Vec<f64> = (0..g.ny).map(|j| g.centre(0, j).1).collect();
         let pred = gp.predict(&sol, &xs, &ys);
         if pred
             .iter()
@@ -836,13 +864,82 @@ mod tests {
         full.insert(&b);
         full.refresh().unwrap();
         assert_eq!(inc.map(), full.map());
-        // Too large for one dense solve: the local method, said so.
+        // Beyond one dense solve the map still uses the inducing grid (solved iteratively).
         let small = MapConfig {
             inducing_max_nodes: 10,
             ..c
         };
         let m = DepthMap::new(grid, inc.hyper().clone(), &small).unwrap();
-        assert!(!m.uses_inducing());
+        assert!(m.uses_inducing());
+    }
+
+    /// The iterative path (global conjugate-gradient mean, windowed variances) against the
+    /// dense solve of the same grid, on medium grids of many windows: several beds, seeds,
+    /// length scales and a gap wider than ℓ.
+    #[test]
+    fn iterative_inducing_map_matches_the_dense_solve() {
+        let grid = Grid::new(0.0, 0.0, 90.0, 60.0, 1.0).unwrap();
+        let beds = [
+            Lakebed::PaperSite,
+            Lakebed::Ridge {
+                depth: 12.0,
+                cx: 40.0,
+                height: 2.0,
+                width: 4.0,
+            },
+        ];
+        let (mut worst_m, mut worst_v, mut worst_t) = (0.0f64, 0.0f64, 0.0f64);
+        for (k, (bed, ls)) in beds
+            .iter()
+            .flat_map(|b| [(b, [4.0, 3.0]), (b, [7.0, 5.0])])
+            .enumerate()
+        {
+            let h = Hyper::new(1.2, 0.05, ls.to_vec());
+            // Three lines, the middle one short: a gap wider than ℓ beside it.
+            let tracks = [
+                ((0.0, 8.0), (90.0, 8.0)),
+                ((0.0, 30.0), (40.0, 30.0)),
+                ((0.0, 52.0), (90.0, 52.0)),
+            ];
+            let pts = sonar_points(bed, &tracks, &swath(), 10 + k as u64);
+            let run = |c: &MapConfig| {
+                let mut m = DepthMap::new(grid, h.clone(), c).unwrap();
+                m.insert(&pts);
+                m.refresh().unwrap();
+                m.map().clone()
+            };
+            let dense = run(&MapConfig {
+                inducing_max_nodes: 20_000,
+                ..inducing_cfg()
+            });
+            let iter = run(&MapConfig {
+                inducing_max_nodes: 1,
+                ..inducing_cfg()
+            });
+            let dm = dense
+                .depth
+                .iter()
+                .zip(&iter.depth)
+                .map(|(a, b)| (a - b).abs())
+                .fold(0.0, f64::max);
+            let dv = dense
+                .variance
+                .iter()
+                .zip(&iter.variance)
+                .map(|(a, b)| (a - b).abs() / a)
+                .fold(0.0, f64::max);
+            let tr = iter.total_variance() / dense.total_variance();
+            eprintln!(
+                "case {k}: ℓ {ls:?}: max |Δmean| {:.2e} σn, max |Δvar|/var {dv:.2e}, total variance ratio {tr:.6}",
+                dm / h.noise_std
+            );
+            worst_m = worst_m.max(dm / h.noise_std);
+            worst_v = worst_v.max(dv);
+            worst_t = worst_t.max((tr - 1.0).abs());
+        }
+        assert!(worst_m <= 0.01, "mean {worst_m} σn");
+        assert!(worst_v <= 0.01, "variance {worst_v}");
+        assert!(worst_t <= 0.001, "total variance {worst_t}");
     }
 
     #[test]
