@@ -243,7 +243,8 @@ impl GridGp {
         ys: &[f64],
         threads: usize,
     ) -> Result<(Vec<CellPrediction>, IterativeReport), GpError> {
-        if settings.core == 0 || !(settings.halo >= 0.0) || !(settings.tol > 0.0) {
+        let bad = |v: f64, min: f64| v.is_nan() || v < min;
+        if settings.core == 0 || bad(settings.halo, 0.0) || bad(settings.tol, f64::MIN_POSITIVE) {
             return Err(GpError::Invalid(format!(
                 "bad iterative settings {settings:?}"
             )));
@@ -260,8 +261,8 @@ impl GridGp {
         let rows = groups(ys, node_y, c, ty);
         let mut tiles = Vec::with_capacity(tx * ty);
         let ring = settings.ring;
-        for b in 0..ty {
-            for a in 0..tx {
+        for (b, &(q0, q1)) in rows.iter().enumerate() {
+            for (a, &(p0, p1)) in cols.iter().enumerate() {
                 let core = Window {
                     i0: a * c,
                     i1: ((a + 1) * c).min(nx),
@@ -284,7 +285,7 @@ impl GridGp {
                     core,
                     ext,
                     win,
-                    cells: (cols[a].0, cols[a].1, rows[b].0, rows[b].1),
+                    cells: (p0, p1, q0, q1),
                 });
             }
         }
@@ -421,7 +422,7 @@ impl GridGp {
                     continue;
                 }
                 let dq = dot(&d[k], &q[k]);
-                if !(dq > 0.0) {
+                if dq.is_nan() || dq <= 0.0 {
                     done[k] = true;
                     continue;
                 }
