@@ -343,6 +343,33 @@ fn smooth_f64(src: &[f64], half: usize, pre: &mut Vec<(f64, u32)>, out: &mut Vec
     }
 }
 
+/// Fan-plane slant depth of a profile at ground range `u`, linearly interpolated.
+fn slant_at(prof: &[super::ProfPt], u: f64) -> Option<f64> {
+    let j = prof.partition_point(|p| p.u < u);
+    if j == 0 || j >= prof.len() {
+        return None;
+    }
+    let (p, q) = (prof[j - 1], prof[j]);
+    let f = (u - p.u) / (q.u - p.u).max(1e-9);
+    Some(p.v + (q.v - p.v) * f)
+}
+
+/// Depth variance at ground range `u` of a side whose gain its anchor did not determine:
+/// the gain is taken as uniform in log over the calibration's range (0.5–2), and the depth
+/// as linear in it between the two end profiles, so the variance is their spread² / 12.
+/// Where an end profile stops short, its last depth stands for the rest (the spread only
+/// grows outward).
+pub(super) fn gain_var(lo: &[super::ProfPt], hi: &[super::ProfPt], u: f64, cos_p: f64) -> f64 {
+    let at = |prof: &[super::ProfPt]| match slant_at(prof, u) {
+        Some(v) => Some(v),
+        None => prof.last().filter(|p| p.u < u).map(|p| p.v),
+    };
+    match (at(lo), at(hi)) {
+        (Some(a), Some(b)) => ((b - a) * cos_p).powi(2) / 12.0,
+        _ => 0.0,
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -373,32 +400,5 @@ mod tests {
         // Bad geometry gives nothing rather than a NaN.
         assert_eq!(bridge_var(p, f64::NAN, 1.0), 0.0);
         assert_eq!(bridge_var(p, 1.0, f64::INFINITY), 0.0);
-    }
-}
-
-/// Fan-plane slant depth of a profile at ground range `u`, linearly interpolated.
-fn slant_at(prof: &[super::ProfPt], u: f64) -> Option<f64> {
-    let j = prof.partition_point(|p| p.u < u);
-    if j == 0 || j >= prof.len() {
-        return None;
-    }
-    let (p, q) = (prof[j - 1], prof[j]);
-    let f = (u - p.u) / (q.u - p.u).max(1e-9);
-    Some(p.v + (q.v - p.v) * f)
-}
-
-/// Depth variance at ground range `u` of a side whose gain its anchor did not determine:
-/// the gain is taken as uniform in log over the calibration's range (0.5–2), and the depth
-/// as linear in it between the two end profiles, so the variance is their spread² / 12.
-/// Where an end profile stops short, its last depth stands for the rest (the spread only
-/// grows outward).
-pub(super) fn gain_var(lo: &[super::ProfPt], hi: &[super::ProfPt], u: f64, cos_p: f64) -> f64 {
-    let at = |prof: &[super::ProfPt]| match slant_at(prof, u) {
-        Some(v) => Some(v),
-        None => prof.last().filter(|p| p.u < u).map(|p| p.v),
-    };
-    match (at(lo), at(hi)) {
-        (Some(a), Some(b)) => ((b - a) * cos_p).powi(2) / 12.0,
-        _ => 0.0,
     }
 }
