@@ -7,8 +7,9 @@ use serde::{Deserialize, Serialize};
 #[serde(rename_all = "lowercase")]
 pub enum MapMethod {
     /// Inducing values on a grid of `inducing_spacing` length scales over the map, on the raw
-    /// points (`gp::gridgp`): one dense solve up to `inducing_max_nodes` nodes, beyond that
-    /// an iterative mean and windowed variances.
+    /// points (`gp::gridgp`): one dense solve up to `inducing_max_nodes` nodes; beyond that
+    /// the local method, or with `inducing_iterative` an iterative mean and windowed
+    /// variances.
     Inducing,
     /// Local GPs on the `neighbours` nearest bins of each tile.
     Local,
@@ -24,9 +25,14 @@ pub struct MapConfig {
     pub inducing_spacing: f64,
     /// How far the inducing grid reaches beyond the map, length scales.
     pub inducing_margin: f64,
-    /// Largest inducing grid (nodes) the map solves densely; larger grids are solved
-    /// iteratively (`gp::gridgp`'s conjugate gradients and windows).
+    /// Largest inducing grid (nodes) the map solves densely; larger maps use the local
+    /// method, unless `inducing_iterative`.
     pub inducing_max_nodes: usize,
+    /// Solve inducing grids beyond `inducing_max_nodes` iteratively (conjugate-gradient mean
+    /// over the whole grid, variances from windows 4 ℓ past each tile) instead of falling back
+    /// to the local method. Off by default: as accurate as the dense solve (tested), but slow
+    /// on large maps (the 10⁶-cell benchmark ~37 s CPU, and a refresh re-solves it all).
+    pub inducing_iterative: bool,
     /// Points per local neighbourhood (the `--neighbours` default).
     pub neighbours: usize,
     /// Side of the finest square bins points are kept in, metres: the map's memory of the
@@ -80,6 +86,7 @@ impl Default for MapConfig {
             inducing_spacing: 0.55,
             inducing_margin: 1.75,
             inducing_max_nodes: 1500,
+            inducing_iterative: false,
             neighbours: 100,
             bin_size: 0.5,
             bin_length_scales: 0.25,

@@ -1,11 +1,13 @@
 //! The incremental [`DepthMap`]: depth points are binned as they arrive and, with
 //! `map.method = "inducing"`, added to an inducing grid (`gp::gridgp`) whose sums take each
 //! point in `O(1)`; [`DepthMap::refresh`] then re-solves that grid only when points arrived
-//! (one dense solve up to `map.inducing_max_nodes` nodes, else a conjugate-gradient mean
-//! warm-started from the last one and windowed variances). With the local method grid tiles
-//! near new data are marked dirty and only those are recomputed with the local GP. Pure computation (no I/O, no clock); tiles are spread
-//! over `threads` scoped threads, each writing only its own cells, so the result is
-//! bit-identical to a serial run. `Send`, so the daemon can own one on its worker thread.
+//! (one dense solve up to `map.inducing_max_nodes` nodes; beyond that, with
+//! `map.inducing_iterative`, a conjugate-gradient mean warm-started from the last one and
+//! windowed variances). With the local method (and for larger maps without
+//! `map.inducing_iterative`) grid tiles near new data are marked dirty and only those are
+//! recomputed with the local GP. Pure computation (no I/O, no clock); tiles are spread over
+//! `threads` scoped threads, each writing only its own cells, so the result is bit-identical
+//! to a serial run. `Send`, so the daemon can own one on its worker thread.
 
 use super::bins::Bins;
 use super::config::{MapConfig, MapMethod};
@@ -144,7 +146,8 @@ impl DepthMap {
                 let ls = [first.length_scales[0], first.length_scales[1]];
                 let (s, m) = (cfg.inducing_spacing, cfg.inducing_margin);
                 let nodes = super::gridgp::node_count(ls, bounds, s, m);
-                if nodes <= super::gridgp::MAX_NODES {
+                let iterative = cfg.inducing_iterative && nodes <= super::gridgp::MAX_NODES;
+                if nodes <= cfg.inducing_max_nodes || iterative {
                     if nodes > cfg.inducing_max_nodes {
                         tracing::debug!(
                             nodes,
@@ -156,8 +159,10 @@ impl DepthMap {
                 } else {
                     tracing::info!(
                         nodes,
-                        max = super::gridgp::MAX_NODES,
-                        "inducing grid too large: the map uses local GPs"
+                        max = cfg.inducing_max_nodes,
+                        iterative = cfg.inducing_iterative,
+                        "inducing grid too large for a dense solve (map.inducing_max_nodes; \
+                         map.inducing_iterative solves it iteratively): the map uses local GPs"
                     );
                     None
                 }
@@ -864,12 +869,19 @@ mod tests {
         full.insert(&b);
         full.refresh().unwrap();
         assert_eq!(inc.map(), full.map());
-        // Beyond one dense solve the map still uses the inducing grid (solved iteratively).
+        // Beyond one dense solve the map uses the local method, unless asked to solve the
+        // grid iteratively.
         let small = MapConfig {
             inducing_max_nodes: 10,
             ..c
         };
         let m = DepthMap::new(grid, inc.hyper().clone(), &small).unwrap();
+        assert!(!m.uses_inducing());
+        let iterative = MapConfig {
+            inducing_iterative: true,
+            ..small
+        };
+        let m = DepthMap::new(grid, inc.hyper().clone(), &iterative).unwrap();
         assert!(m.uses_inducing());
     }
 
@@ -914,6 +926,7 @@ mod tests {
             });
             let iter = run(&MapConfig {
                 inducing_max_nodes: 1,
+                inducing_iterative: true,
                 ..inducing_cfg()
             });
             let dm = dense
