@@ -2,6 +2,8 @@
 //! `refresh()` after one 100 m transect (≤ 20 ms), learning on 2,000 points (≤ 3 s).
 //! The 10⁶-cell case is `benches/gp_large.rs` (one run, with peak memory).
 
+mod common;
+use common::cpu_seconds;
 use criterion::{criterion_group, criterion_main, BatchSize, Criterion};
 
 use bathyplan::gp::example::{example_points, sonar_points, Swath, Track};
@@ -28,17 +30,6 @@ fn points_20k() -> Vec<bathyplan::points::DepthPoint> {
         noise_std: 0.05,
     };
     sonar_points(&Lakebed::PaperSite, &tracks, &swath, 1)
-}
-
-/// CPU seconds of this process (wall time means little on a shared, loaded machine).
-fn cpu_seconds() -> f64 {
-    let mut ts = libc::timespec {
-        tv_sec: 0,
-        tv_nsec: 0,
-    };
-    // SAFETY: clock_gettime writes one timespec through a valid pointer.
-    unsafe { libc::clock_gettime(libc::CLOCK_PROCESS_CPUTIME_ID, &mut ts) };
-    ts.tv_sec as f64 + ts.tv_nsec as f64 * 1e-9
 }
 
 /// Median CPU and wall time of `runs` calls of `f` (setup excluded), printed with `name`.

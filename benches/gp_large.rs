@@ -2,6 +2,8 @@
 //! peak memory ≤ 2 GiB). One run (criterion's repetitions would take minutes); prints the
 //! time of each stage and the process's peak resident memory (VmHWM).
 
+mod common;
+use common::cpu_seconds;
 use std::time::Instant;
 
 use bathyplan::gp::example::{sonar_points, Swath, Track};
@@ -18,17 +20,6 @@ fn vm_hwm() -> String {
                 .map(|l| l.to_string())
         })
         .unwrap_or_else(|| "VmHWM unknown".into())
-}
-
-/// CPU seconds of this process.
-fn cpu_seconds() -> f64 {
-    let mut ts = libc::timespec {
-        tv_sec: 0,
-        tv_nsec: 0,
-    };
-    // SAFETY: clock_gettime writes one timespec through a valid pointer.
-    unsafe { libc::clock_gettime(libc::CLOCK_PROCESS_CPUTIME_ID, &mut ts) };
-    ts.tv_sec as f64 + ts.tv_nsec as f64 * 1e-9
 }
 
 fn main() {

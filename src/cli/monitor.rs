@@ -11,7 +11,7 @@ use crate::config::Config;
 use crate::link::monitor::{MonitorEvent, VehicleState};
 use crate::link::peer::PeerEvent;
 use crate::link::session::{run_session, SessionCommand, SessionEvent};
-use crate::link::transport::{Address, LinkIo};
+use crate::link::transport::LinkIo;
 
 #[derive(Debug, clap::Args)]
 pub struct Args {
@@ -60,12 +60,7 @@ pub fn state_line(t: f64, s: &VehicleState) -> String {
 
 pub fn run(args: Args, cfg: &Config) -> anyhow::Result<()> {
     let link = &cfg.link;
-    let addr: Address = args
-        .link
-        .as_deref()
-        .unwrap_or(&link.address)
-        .parse()
-        .map_err(|e| anyhow::anyhow!("--link: {e}"))?;
+    let addr = crate::cli::upload::link_address(args.link.as_deref(), link)?;
     if let Some(d) = args.duration {
         if !(d.is_finite() && d >= 0.0) {
             anyhow::bail!("--duration: must be a non-negative number of seconds");

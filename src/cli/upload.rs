@@ -73,12 +73,7 @@ fn failed(code: u8, msg: impl std::fmt::Display) -> anyhow::Error {
 
 pub fn run(args: Args, cfg: &Config) -> anyhow::Result<()> {
     let link = &cfg.link;
-    let addr: Address = args
-        .link
-        .as_deref()
-        .unwrap_or(&link.address)
-        .parse()
-        .map_err(|e| anyhow::anyhow!("--link: {e}"))?;
+    let addr = link_address(args.link.as_deref(), link)?;
     let plan = PlanFile::read(&args.plan)?;
     let origin = match (args.origin, plan.origin) {
         (Some(o), _) => o,
@@ -216,6 +211,16 @@ pub fn run(args: Args, cfg: &Config) -> anyhow::Result<()> {
 
 /// The link options from `[link]` and a single-threaded runtime to drive the link on: the
 /// link commands only move bytes, so one thread is enough.
+/// The autopilot's address: `--link` if given, else `link.address`.
+pub(crate) fn link_address(
+    flag: Option<&str>,
+    link: &crate::link::LinkConfig,
+) -> anyhow::Result<Address> {
+    flag.unwrap_or(&link.address)
+        .parse()
+        .map_err(|e| anyhow::anyhow!("--link: {e}"))
+}
+
 pub(crate) fn link_runtime(
     link: &crate::link::LinkConfig,
 ) -> anyhow::Result<(LinkOptions, tokio::runtime::Runtime)> {

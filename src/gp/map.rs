@@ -460,8 +460,9 @@ impl DepthMap {
         Ok(stats)
     }
 
-    /// The plain pass on the inducing grid: one dense solve over the map when points arrived
-    /// since the last refresh (the prediction is global, so every cell is recomputed).
+    /// The plain pass on the inducing grid when points arrived since the last refresh: one
+    /// dense solve, or the iterative one beyond `map.inducing_max_nodes` (the prediction is
+    /// global, so every cell is recomputed).
     fn refresh_inducing(&mut self, stats: &mut RefreshStats) -> Result<(), GpError> {
         let Some(gp) = &self.inducing else {
             return Ok(());
@@ -474,34 +475,25 @@ impl DepthMap {
         let xs: Vec<f64> = (0..g.nx).map(|i| g.centre(i, 0).0).collect();
         let ys: Vec<f64> = (0..g.ny).map(|j| g.centre(0, j).1).collect();
         let n = *gp.nodes();
-        if n.len() > self.cfg.inducing_max_nodes {
+        let pred = if n.len() > self.cfg.inducing_max_nodes {
             let settings = IterativeSettings::default();
             let (pred, rep) =
                 gp.predict_iterative(&settings, &mut self.inducing_state, &xs, &ys, self.threads)?;
             tracing::debug!(?rep, nodes = n.len(), "inducing grid refreshed iteratively");
-            if pred
-                .iter()
-                .any(|p| !(p.a.is_finite() && p.w.is_finite() && p.variance.is_finite()))
-            {
-                return Err(GpError::NonFinite("map prediction"));
-            }
-            self.first = pred;
-            self.inducing_dirty = false;
-            stats.tiles = 1;
-            stats.cells = g.len();
-            return Ok(());
-        }
-        let win = Window {
-            i0: 0,
-            i1: n.nx,
-            j0: 0,
-            j1: n.ny,
+            pred
+        } else {
+            let win = Window {
+                i0: 0,
+                i1: n.nx,
+                j0: 0,
+                j1: n.ny,
+            };
+            // Below ~1,000 nodes a second thread costs more CPU than it saves (measured on
+            // the 5,000-cell benchmark map: 21 ms against 14 ms CPU per refresh at 528 nodes).
+            let threads = if win.len() < 1000 { 1 } else { self.threads };
+            let sol = gp.solve(win, threads)?;
+            gp.predict(&sol, &xs, &ys)
         };
-        // Below ~1,000 nodes a second thread costs more CPU than it saves (measured on the
-        // 5,000-cell benchmark map: 21 ms against 14 ms CPU per refresh at 528 nodes).
-        let threads = if win.len() < 1000 { 1 } else { self.threads };
-        let sol = gp.solve(win, threads)?;
-        let pred = gp.predict(&sol, &xs, &ys);
         if pred
             .iter()
             .any(|p| !(p.a.is_finite() && p.w.is_finite() && p.variance.is_finite()))

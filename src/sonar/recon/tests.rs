@@ -168,22 +168,29 @@ fn drops_are_counted_by_reason() {
         .all(|p| p.depth.is_finite() && p.noise_var.unwrap() > 0.0));
 }
 
+/// A reconstructor that has learned its tables on ten flat pings at gain 1 (8 m altitude),
+/// and an empty output buffer.
+fn learned_on_gain_one() -> (Reconstructor, Vec<DepthPoint>) {
+    let mut r = Reconstructor::new(cfg(), frame());
+    let mut out = Vec::new();
+    for k in 0..10 {
+        r.push_ping_into(
+            &flat_ping(k, 8.0, [1.0, 1.0]),
+            &pose(k, 0.0, Some(8.0)),
+            &[],
+            &mut out,
+        );
+    }
+    out.clear();
+    (r, out)
+}
+
 #[test]
 fn a_dvl_anchor_removes_a_gain_drift() {
     // Learn on gain 1, then the starboard gain rises 10 %: the open-loop profile curls up;
     // an anchor at 4 m pulls it back.
     let run = |anchored: bool| {
-        let mut r = Reconstructor::new(cfg(), frame());
-        let mut out = Vec::new();
-        for k in 0..10 {
-            r.push_ping_into(
-                &flat_ping(k, 8.0, [1.0, 1.0]),
-                &pose(k, 0.0, Some(8.0)),
-                &[],
-                &mut out,
-            );
-        }
-        out.clear();
+        let (mut r, mut out) = learned_on_gain_one();
         let a = Anchor {
             side: Side::Starboard,
             ground_range: 4.0,
@@ -213,17 +220,7 @@ fn an_anchor_that_does_not_determine_the_gain_widens_that_sides_variance() {
     // (10 m: the gain is calibrated) or one no gain in 0.5–2 reaches (6 m, far above the
     // bed at 4 m out): then the side keeps gain 1, is counted, and its points say so.
     let run = |anchor_depth: f64| {
-        let mut r = Reconstructor::new(cfg(), frame());
-        let mut out = Vec::new();
-        for k in 0..10 {
-            r.push_ping_into(
-                &flat_ping(k, 8.0, [1.0, 1.0]),
-                &pose(k, 0.0, Some(8.0)),
-                &[],
-                &mut out,
-            );
-        }
-        out.clear();
+        let (mut r, mut out) = learned_on_gain_one();
         let a = Anchor {
             side: Side::Starboard,
             ground_range: 4.0,
