@@ -274,13 +274,9 @@ impl Bins {
 /// plain mean and the exact variance of that mean, because the best weights would need σn.
 fn push_bin(t: &mut TrainingSet, b: &Bin) {
     if b.model_noise_count == 0 && b.known_w > 0.0 {
-        let w = b.known_w;
-        t.push(
-            [b.known_wx / w, b.known_wy / w, 0.0],
-            b.known_wz / w,
-            0.0,
-            1.0 / w,
-        );
+        // No model-noise points: the model variance does not enter `weighted`.
+        let (x, y, z, v) = b.weighted(1.0);
+        t.push([x, y, 0.0], z, 0.0, v);
         return;
     }
     let (x, y) = b.centroid();

@@ -18,6 +18,9 @@ const STX_V2: u8 = 0xFD;
 /// Payload length: the byte after the start byte in both versions.
 const LEN_AT: usize = 1;
 const SIGNATURE_LEN: usize = 13; // link id, 6-byte timestamp, 6-byte signature
+const IFLAG_SIGNED: u8 = 0x01;
+/// Compact the buffer once this many consumed bytes sit at its front.
+const COMPACT_AT: usize = 4096;
 
 /// Where a version's header fields sit, by name, so one decoding path serves both.
 struct Layout {
@@ -66,9 +69,6 @@ const V2: Layout = Layout {
     msgid: 7,
     msgid_len: 3,
 };
-const IFLAG_SIGNED: u8 = 0x01;
-/// Compact the buffer once this many consumed bytes sit at its front.
-const COMPACT_AT: usize = 4096;
 
 /// A decoded frame: who sent it, the message, how it came.
 #[derive(Debug, Clone, PartialEq)]

@@ -13,15 +13,15 @@
 //! directions are local, so local blocks precondition it without a coarse space.
 
 use super::{axis_range, GridGp, Window};
+use crate::gp::dense;
+use crate::gp::local::CellPrediction;
+use crate::gp::GpError;
 
 /// Couplings whose kernel factor `exp(-|u_a − u_b|²/2ℓ²)` is below `e^-STENCIL_CUT` are left
 /// out of the products. Measured against the dense solve (medium grids, 4 cases): a cut at
 /// `e^-18` left the mean up to 6e-3 σn off whatever the tolerance (the solve amplifies the
 /// dropped terms), `e^-22` ≤ 1e-3 σn at tolerance 1e-8, `e^-30` ≤ 1e-5 σn at 1e-10.
 const STENCIL_CUT: f64 = 22.0;
-use crate::gp::dense;
-use crate::gp::local::CellPrediction;
-use crate::gp::GpError;
 
 /// How the iterative path tiles and stops.
 #[derive(Debug, Clone, Copy, PartialEq)]

@@ -184,9 +184,9 @@ pub struct Reconstructor {
     scratch: Vec<f32>,
     /// Per side: the integrated profile.
     prof: [Vec<ProfPt>; 2],
-    /// Per side: the profiles at the ends of the gain range (0.5, 2), kept when the anchor
-    /// did not determine the gain, so its points can carry the spread between them.
-    gain_ends: [Option<(Vec<ProfPt>, Vec<ProfPt>)>; 2],
+    /// The profile at the low end of the gain range while the high end is integrated
+    /// (reused, so calibration allocates nothing per ping).
+    prof_lo: Vec<ProfPt>,
     /// Smoothing scratch.
     tbar: Vec<f64>,
     prefix: Vec<(f64, u32)>,
@@ -235,7 +235,7 @@ impl Reconstructor {
             sm: [Vec::new(), Vec::new()],
             scratch: Vec::new(),
             prof: [Vec::new(), Vec::new()],
-            gain_ends: [None, None],
+            prof_lo: Vec::new(),
             tbar: Vec::new(),
             prefix: Vec::new(),
             qbuf: Vec::new(),

@@ -64,6 +64,9 @@ impl Reconstructor {
             self.smooth_shading(si, g);
         }
         let mut gains = [1.0f64; 2];
+        // Per side, when the anchor did not determine the gain: the profiles at both ends of
+        // the gain range, so its points can carry the spread between them (`gain_var`).
+        let mut gain_ends: [Option<(Vec<_>, Vec<_>)>; 2] = [None, None];
         for side in [Side::Port, Side::Starboard] {
             let si = side as usize;
             let mine = || {
@@ -85,7 +88,8 @@ impl Reconstructor {
                 // Depth at the anchor rises with the gain: bisect on log(gain).
                 let (mut lo, mut hi) = (0.5f64.ln(), 2.0f64.ln());
                 let m_lo = miss(self, lo.exp());
-                let prof_lo = self.prof[si].clone();
+                let mut prof_lo = std::mem::take(&mut self.prof_lo);
+                prof_lo.clone_from(&self.prof[si]);
                 let m_hi = miss(self, hi.exp());
                 match (m_lo, m_hi) {
                     (Some(m_lo), Some(m_hi)) if m_lo < 0.0 && m_hi > 0.0 => {
@@ -99,12 +103,13 @@ impl Reconstructor {
                         }
                         gains[si] = (0.5 * (lo + hi)).exp();
                         self.stats.sides_gain_calibrated += 1;
+                        self.prof_lo = prof_lo;
                     }
                     // The anchor does not pin the gain (recon5 traced a demo ping whose
                     // up-slope side kept gain 1 and rose at the slope limit to 1 m below the
                     // vehicle): keep gain 1 but do not claim it, see `gain_var`.
                     _ => {
-                        self.gain_ends[si] = Some((prof_lo, self.prof[si].clone()));
+                        gain_ends[si] = Some((prof_lo, self.prof[si].clone()));
                         self.stats.sides_gain_undetermined += 1;
                     }
                 }
@@ -139,7 +144,7 @@ impl Reconstructor {
             // sample) and the fusion, with the wide `regional_slope_no_dvl_deg` prior, says
             // only how uncertain they are.
             let fused_depth = self.dvl_seen;
-            let ends = self.gain_ends[si].take();
+            let ends = gain_ends[si].take();
             for ((p, o), &(dz, zvar)) in self.prof[si]
                 .iter()
                 .zip(&self.obs)
