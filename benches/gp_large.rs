@@ -54,14 +54,16 @@ fn main() {
     );
     let grid = Grid::new(0.0, 0.0, 1000.0, 1000.0, 1.0).unwrap();
     let hyper = Hyper::new(1.5, 0.05, vec![12.0, 6.7]);
-    // BATHYPLAN_BENCH_METHOD = local | inducing picks the map method (default: the config's);
-    // this map's grid is beyond a dense solve, so `inducing` is the iterative solve.
+    // BATHYPLAN_BENCH_METHOD = local | inducing picks the map method (default: the config's,
+    // which for this map's 44,000-node grid is the local method); `inducing` is the
+    // iterative solve.
     let mut cfg = MapConfig::default();
     match std::env::var("BATHYPLAN_BENCH_METHOD").as_deref() {
         Ok("local") => cfg.method = MapMethod::Local,
         Ok("inducing") => {
             cfg.method = MapMethod::Inducing;
             cfg.inducing_iterative = true;
+            cfg.inducing_iterative_max_nodes = bathyplan::gp::gridgp::MAX_NODES;
         }
         Ok(other) => panic!("BATHYPLAN_BENCH_METHOD = {other}: local or inducing"),
         Err(_) => {}

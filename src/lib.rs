@@ -27,8 +27,8 @@
 //! - [`lakebed`]: synthetic and gridded lakebeds (ground truth for the example and simulator).
 //! - [`terrain`]: seeded procedural beds of varied roughness (the reconstruction test set).
 //! - [`gp`]: Gaussian-process depth map (kernel, exact GP, hyperparameter learning, binning,
-//!   the local approximation the map uses by default, the opt-in inducing grid, `DepthMap`,
-//!   the built-in example).
+//!   the inducing grid the map uses by default, the local approximation it falls back to on
+//!   very large maps, `DepthMap`, the built-in example).
 //! - [`plan`]: dive planner (footprints, candidates, objectives, greedy, refinement,
 //!   ordering, baselines, the plan JSON and its QGC / WPL / GeoJSON exports).
 //! - [`sonar`]: the [`sonar::Ping`] type, decoders [`sonar::xtf`] and [`sonar::s81`] (with

@@ -7,9 +7,9 @@ use serde::{Deserialize, Serialize};
 #[serde(rename_all = "lowercase")]
 pub enum MapMethod {
     /// Inducing values on a grid of `inducing_spacing` length scales over the map, on the raw
-    /// points (`gp::gridgp`): one dense solve up to `inducing_max_nodes` nodes; beyond that
-    /// the local method, or with `inducing_iterative` an iterative mean and windowed
-    /// variances.
+    /// points (`gp::gridgp`), the default: one dense solve up to `inducing_max_nodes` nodes,
+    /// an iterative mean and windowed variances up to `inducing_iterative_max_nodes`, the
+    /// local method beyond.
     Inducing,
     /// Local GPs on the `neighbours` nearest bins of each tile.
     Local,
@@ -28,11 +28,15 @@ pub struct MapConfig {
     /// Largest inducing grid (nodes) the map solves densely; larger maps use the local
     /// method, unless `inducing_iterative`.
     pub inducing_max_nodes: usize,
-    /// Solve inducing grids beyond `inducing_max_nodes` iteratively (conjugate-gradient mean
-    /// over the whole grid, variances from windows 4 ℓ past each tile) instead of falling back
-    /// to the local method. Off by default: as accurate as the dense solve (tested), but slow
-    /// on large maps (the 10⁶-cell benchmark ~37 s CPU, and a refresh re-solves it all).
+    /// Solve inducing grids beyond `inducing_max_nodes`, up to `inducing_iterative_max_nodes`,
+    /// iteratively (conjugate-gradient mean over the whole grid, variances from windows 4 ℓ
+    /// past each tile) instead of falling back to the local method: as accurate as the dense
+    /// solve (tested), at seconds per refresh on a 100 m map at ℓ 1–3 m.
     pub inducing_iterative: bool,
+    /// Largest inducing grid (nodes) solved iteratively; larger maps use the local method
+    /// (a refresh re-solves the whole grid: the 10⁶-cell benchmark's 44,000 nodes take
+    /// 14–37 s CPU iteratively, 4–9 s with the local method).
+    pub inducing_iterative_max_nodes: usize,
     /// Points per local neighbourhood (the `--neighbours` default).
     pub neighbours: usize,
     /// Side of the finest square bins points are kept in, metres: the map's memory of the
@@ -82,11 +86,12 @@ pub struct MapConfig {
 impl Default for MapConfig {
     fn default() -> Self {
         MapConfig {
-            method: MapMethod::Local,
+            method: MapMethod::Inducing,
             inducing_spacing: 0.55,
             inducing_margin: 1.75,
             inducing_max_nodes: 1500,
-            inducing_iterative: false,
+            inducing_iterative: true,
+            inducing_iterative_max_nodes: 20_000,
             neighbours: 100,
             bin_size: 0.5,
             bin_length_scales: 0.25,
@@ -131,6 +136,13 @@ impl MapConfig {
             return Err(format!(
                 "map.inducing_max_nodes = {}: must be in 1..=20000 (a dense solve)",
                 self.inducing_max_nodes
+            ));
+        }
+        let most = super::gridgp::MAX_NODES;
+        if !(1..=most).contains(&self.inducing_iterative_max_nodes) {
+            return Err(format!(
+                "map.inducing_iterative_max_nodes = {}: must be in 1..={most}",
+                self.inducing_iterative_max_nodes
             ));
         }
         pos(self.bin_size, "bin_size")?;
@@ -212,6 +224,13 @@ mod tests {
                     ..MapConfig::default()
                 },
                 "map.inducing_max_nodes",
+            ),
+            (
+                MapConfig {
+                    inducing_iterative_max_nodes: 0,
+                    ..MapConfig::default()
+                },
+                "map.inducing_iterative_max_nodes",
             ),
         ] {
             let e = c.validate().unwrap_err();

@@ -1,10 +1,10 @@
 //! The incremental [`DepthMap`]: depth points are binned as they arrive and, with
-//! `map.method = "inducing"`, added to an inducing grid (`gp::gridgp`) whose sums take each
-//! point in `O(1)`; [`DepthMap::refresh`] then re-solves that grid only when points arrived
-//! (one dense solve up to `map.inducing_max_nodes` nodes; beyond that, with
+//! `map.method = "inducing"` (the default), added to an inducing grid (`gp::gridgp`) whose sums
+//! take each point in `O(1)`; [`DepthMap::refresh`] then re-solves that grid only when points
+//! arrived (one dense solve up to `map.inducing_max_nodes` nodes; beyond that, with
 //! `map.inducing_iterative`, a conjugate-gradient mean warm-started from the last one and
-//! windowed variances). With the local method (and for larger maps without
-//! `map.inducing_iterative`) grid tiles near new data are marked dirty and only those are
+//! windowed variances, up to `map.inducing_iterative_max_nodes`). With the local method (and
+//! for maps beyond those caps) grid tiles near new data are marked dirty and only those are
 //! recomputed with the local GP. Pure computation (no I/O, no clock); tiles are spread over
 //! `threads` scoped threads, each writing only its own cells, so the result is bit-identical
 //! to a serial run. `Send`, so the daemon can own one on its worker thread.
@@ -146,7 +146,7 @@ impl DepthMap {
                 let ls = [first.length_scales[0], first.length_scales[1]];
                 let (s, m) = (cfg.inducing_spacing, cfg.inducing_margin);
                 let nodes = super::gridgp::node_count(ls, bounds, s, m);
-                let iterative = cfg.inducing_iterative && nodes <= super::gridgp::MAX_NODES;
+                let iterative = cfg.inducing_iterative && nodes <= cfg.inducing_iterative_max_nodes;
                 if nodes <= cfg.inducing_max_nodes || iterative {
                     if nodes > cfg.inducing_max_nodes {
                         tracing::debug!(
@@ -161,8 +161,10 @@ impl DepthMap {
                         nodes,
                         max = cfg.inducing_max_nodes,
                         iterative = cfg.inducing_iterative,
-                        "inducing grid too large for a dense solve (map.inducing_max_nodes; \
-                         map.inducing_iterative solves it iteratively): the map uses local GPs"
+                        max_iterative = cfg.inducing_iterative_max_nodes,
+                        "inducing grid too large for a dense solve (map.inducing_max_nodes) and \
+                         for the iterative one (map.inducing_iterative[_max_nodes]): the map \
+                         uses local GPs"
                     );
                     None
                 }
@@ -861,20 +863,27 @@ mod tests {
         full.insert(&b);
         full.refresh().unwrap();
         assert_eq!(inc.map(), full.map());
-        // Beyond one dense solve the map uses the local method, unless asked to solve the
-        // grid iteratively.
+        // Beyond one dense solve the map solves the grid iteratively (the default), up to
+        // its own cap, and beyond that (or without it) uses the local method.
         let small = MapConfig {
             inducing_max_nodes: 10,
             ..c
         };
         let m = DepthMap::new(grid, inc.hyper().clone(), &small).unwrap();
-        assert!(!m.uses_inducing());
-        let iterative = MapConfig {
-            inducing_iterative: true,
-            ..small
-        };
-        let m = DepthMap::new(grid, inc.hyper().clone(), &iterative).unwrap();
         assert!(m.uses_inducing());
+        for off in [
+            MapConfig {
+                inducing_iterative: false,
+                ..small.clone()
+            },
+            MapConfig {
+                inducing_iterative_max_nodes: 10,
+                ..small
+            },
+        ] {
+            let m = DepthMap::new(grid, inc.hyper().clone(), &off).unwrap();
+            assert!(!m.uses_inducing());
+        }
     }
 
     /// The iterative path (global conjugate-gradient mean, windowed variances) against the

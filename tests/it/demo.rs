@@ -59,7 +59,7 @@ fn demo_flies_a_short_mission_and_writes_a_report_that_agrees_with_it() {
     let tmp = tempfile::tempdir().unwrap();
     let out = tmp.path().join("demo-out");
     let run = bathyplan()
-        .args(["demo", "--budget", "3", "--seed", "2", "--out"])
+        .args(["demo", "--budget", "4", "--seed", "2", "--out"])
         .arg(&out)
         .output()
         .unwrap();
@@ -77,13 +77,13 @@ fn demo_flies_a_short_mission_and_writes_a_report_that_agrees_with_it() {
             .unwrap();
     assert_eq!(mission["status"], "completed", "{mission}");
     let dives = mission["dives"].as_array().unwrap();
-    assert_eq!(dives.len(), 3);
-    assert_eq!(dives[0]["source"], "initial");
-    assert!(dives[1..].iter().all(|d| d["source"] == "planned"));
+    assert_eq!(dives.len(), 4);
+    assert!(dives[..2].iter().all(|d| d["source"] == "initial"));
+    assert!(dives[2..].iter().all(|d| d["source"] == "planned"));
 
     // Line 1: the dives, as mission.json has them.
     assert!(
-        lines[0].starts_with("dives flown: 3 of 3 (1 initial, 2 chosen by the planner")
+        lines[0].starts_with("dives flown: 4 of 4 (2 initial, 2 chosen by the planner")
             && lines[0].contains("mission completed"),
         "{}",
         lines[0]
@@ -104,7 +104,10 @@ fn demo_flies_a_short_mission_and_writes_a_report_that_agrees_with_it() {
         (said_flat - flat).abs() < 0.05 + 0.1 * flat,
         "{said_flat} vs {flat}"
     );
-    assert!(rmse < flat, "map RMSE {rmse} m, flat guess {flat} m");
+    // Measured at this budget (paper site, seeds 1–5): 0.49–0.54 m against a flat guess of
+    // 1.73 m. (With one initial line and two planned, `--budget 3`, most of the bed is never
+    // seen and the map, following the exact GP, ends near the flat guess: 1.67–1.93 m.)
+    assert!(rmse < 0.5 * flat, "map RMSE {rmse} m, flat guess {flat} m");
     // Line 3: the daemon's total variance is the one in mission.json.
     let tv = number_after(lines[2], "total variance:");
     let tv_mission = mission["final_total_variance"].as_f64().unwrap();

@@ -349,17 +349,17 @@ fn local_grid_map(c: &GridCase, cfg: &bathyplan::gp::MapConfig) -> bathyplan::gp
     local
 }
 
-/// The inducing-grid map (`map.method = "inducing"`) against the exact GP on the raw points,
-/// fixed hyperparameters, over the grid of cases; and the local method (the default, and what
-/// maps too large for one dense solve fall back to). Prints both tables; asserts the bounds
-/// README states.
+/// The map at default settings (`map.method = "inducing"`: the inducing grid) against the
+/// exact GP on the raw points, fixed hyperparameters, over the grid of cases; and the local
+/// method (what maps too large for the grid fall back to). Prints both tables; asserts the
+/// bounds README states.
 #[test]
-fn inducing_map_matches_the_exact_gp_over_a_grid_of_length_scales_and_surveys() {
-    let local_cfg = bathyplan::gp::MapConfig::default();
-    assert_eq!(local_cfg.method, bathyplan::gp::MapMethod::Local);
-    let cfg = bathyplan::gp::MapConfig {
-        method: bathyplan::gp::MapMethod::Inducing,
-        ..local_cfg.clone()
+fn default_map_matches_the_exact_gp_over_a_grid_of_length_scales_and_surveys() {
+    let cfg = bathyplan::gp::MapConfig::default();
+    assert_eq!(cfg.method, bathyplan::gp::MapMethod::Inducing);
+    let local_cfg = bathyplan::gp::MapConfig {
+        method: bathyplan::gp::MapMethod::Local,
+        ..cfg.clone()
     };
     let (mut rows, mut local_rows) = (Vec::new(), Vec::new());
     for c in grid_cases() {
@@ -372,7 +372,7 @@ fn inducing_map_matches_the_exact_gp_over_a_grid_of_length_scales_and_surveys() 
         row.0 += &format!(" | {:>5} bins", local.bins().len());
         local_rows.push(row);
     }
-    eprintln!("inducing grid:");
+    eprintln!("default (inducing grid):");
     let (r, o, tmin, tmax, e) = grid_table(&rows);
     // Measured (cases 1–16, spacing 0.55 ℓ, margin 1.75 ℓ): r 0.9992, overlap 0.973, ratio
     // 0.999–1.012, RMSE 0.001 σn: the targets (r ≥ 0.98, overlap ≥ 0.85,
