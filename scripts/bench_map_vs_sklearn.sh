@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # Side-by-side benchmark on 5,000 sonar-like points and the same 5,000-cell grid, fixed kernel:
-# the whole `bathyplan map` process (local approximation), `bathyplan map --exact`, and
+# the whole `bathyplan map` process (default method), `bathyplan map --exact`, and
 # scikit-learn's exact GP, each as a whole process on the same cores.
 # Usage: scripts/bench_map_vs_sklearn.sh   (PYTHON=... to choose the interpreter)
 set -euo pipefail
@@ -56,7 +56,7 @@ t2=$(date +%s.%N)
 "$PY" - "$dir/map.csv" "$dir/exact.csv" "$dir/points.csv.sk.csv" <<'PYEOF'
 import sys, numpy as np
 b = np.loadtxt(sys.argv[3], delimiter=",")
-for name, path in (("map (local)", sys.argv[1]), ("map --exact", sys.argv[2])):
+for name, path in (("map (default)", sys.argv[1]), ("map --exact", sys.argv[2])):
     a = np.loadtxt(path, delimiter=",", skiprows=1)
     print(f"{name} vs scikit-learn: depth RMSE {np.sqrt(np.mean((a[:,2]-b[:,2])**2)):.4f} m, "
           f"variance correlation {np.corrcoef(a[:,3], b[:,3])[0,1]:.4f}, "
