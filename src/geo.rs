@@ -51,7 +51,7 @@ impl LatLon {
         )
     }
 
-    pub fn from_deg_e7(lat: i32, lon: i32) -> Self {
+    pub(crate) fn from_deg_e7(lat: i32, lon: i32) -> Self {
         LatLon {
             lat: lat as f64 * 1e-7,
             lon: lon as f64 * 1e-7,

@@ -151,7 +151,7 @@ impl GridMap {
         Self::parse_csv(&text, path)
     }
 
-    pub fn parse_csv(text: &str, path: &Path) -> Result<Self, InputError> {
+    pub(crate) fn parse_csv(text: &str, path: &Path) -> Result<Self, InputError> {
         let csv = NumericCsv::parse(text, path, "x,y,depth,variance")?;
         let [ix, iy, id, iv] = csv.require(["x", "y", "depth", "variance"])?;
         let mut rows = Vec::new();

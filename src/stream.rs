@@ -29,7 +29,7 @@ pub enum DropReason {
 }
 
 impl DropReason {
-    pub const ALL: [DropReason; 5] = [
+    pub(crate) const ALL: [DropReason; 5] = [
         DropReason::BadChecksum,
         DropReason::Truncated,
         DropReason::Garbage,

@@ -36,7 +36,7 @@ pub struct Failed {
     version,
     about = "Adaptive bathymetric survey planning for a sidescan AUV"
 )]
-pub struct Cli {
+pub(crate) struct Cli {
     /// Configuration file (TOML); without it the built-in defaults apply
     /// (documented in config/bathyplan.toml).
     #[arg(long, global = true, value_name = "FILE")]

@@ -34,7 +34,7 @@ pub enum JobMark {
 }
 
 impl JobMark {
-    pub fn into_job(self) -> Job {
+    pub(crate) fn into_job(self) -> Job {
         match self {
             JobMark::Snapshot { done } => Job::Snapshot { done },
             JobMark::Decide(req) => Job::Decide(req),

@@ -32,7 +32,7 @@ pub struct Recovered {
     pub records: u64,
     pub sonar_pings: u64,
     pub dvl_records: u64,
-    pub gps_fixes: u64,
+    pub(crate) gps_fixes: u64,
     /// Bytes the decoders dropped on the way (as they would have live).
     pub dropped_bytes: u64,
     /// Damaged journal bytes skipped (not a torn tail: that was cut on open).
@@ -95,7 +95,7 @@ pub fn rebuild(
 pub struct EventScan {
     pub saved: Option<Saved>,
     pub hyper: Option<Hyper>,
-    pub plans_made: u32,
+    pub(crate) plans_made: u32,
     pub recoveries: u64,
 }
 

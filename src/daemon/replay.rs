@@ -54,7 +54,7 @@ pub struct MemoryFigures {
 #[derive(Debug, Clone, Default, Serialize)]
 pub struct ReplayReport {
     pub policy: String,
-    pub config_from: String,
+    pub(crate) config_from: String,
     /// `exact`: the live worker's jobs in the live order, with the journaled config — the
     /// same maps, plans and decisions bit for bit; `what-if`: another config (or a journal
     /// from before jobs were journaled), deciding where its own policy does at the journaled
@@ -63,7 +63,7 @@ pub struct ReplayReport {
     pub records: u64,
     pub pings: u64,
     pub dvl_records: u64,
-    pub gps_fixes: u64,
+    pub(crate) gps_fixes: u64,
     pub dropped_bytes: u64,
     /// Depth points the reconstruction gave the map.
     pub points: u64,

@@ -40,13 +40,13 @@ pub struct RecordMeta {
     pub origin: [f64; 2],
     /// File names in the directory, and their formats.
     pub sonar: String,
-    pub sonar_format: SonarFormat,
+    pub(crate) sonar_format: SonarFormat,
     pub dvl: String,
-    pub dvl_format: DvlFormat,
+    pub(crate) dvl_format: DvlFormat,
     /// When each dive surfaced (simulated µs since the Unix epoch), in dive order.
     pub dive_ends_us: Vec<u64>,
     pub completed: bool,
-    pub duration_s: f64,
+    pub(crate) duration_s: f64,
 }
 
 /// One recorded file, decoded a chunk at a time into worker jobs.

@@ -40,7 +40,8 @@ impl Shutdown {
         let _ = self.rx.wait_for(|stop| *stop).await;
     }
 
-    pub fn is_triggered(&self) -> bool {
+    #[cfg(test)]
+    fn is_triggered(&self) -> bool {
         *self.rx.borrow()
     }
 }

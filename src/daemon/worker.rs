@@ -76,7 +76,7 @@ pub struct SnapshotReport {
     pub total_variance: f64,
     pub points: u64,
     pub bins: usize,
-    pub refresh_ms: f64,
+    pub(crate) refresh_ms: f64,
     pub stream: StreamCounts,
 }
 
@@ -87,7 +87,7 @@ pub struct StreamCounts {
     pub pings_used: u64,
     pub dvl: u64,
     pub fixes: u64,
-    pub no_navigation: u64,
+    pub(crate) no_navigation: u64,
     pub points: u64,
 }
 
@@ -100,7 +100,7 @@ pub struct DecisionRecord {
     #[serde(flatten)]
     pub figures: Figures,
     pub hyper: Hyper,
-    pub relearned: bool,
+    pub(crate) relearned: bool,
     #[serde(skip_serializing_if = "Option::is_none")]
     pub plan_id: Option<u32>,
     /// The planner's stop check at which the time limit (or a shutdown) ended its
@@ -127,9 +127,9 @@ pub struct WorkerSetup {
     pub recon: ReconConfig,
     pub policy: PolicyConfig,
     pub prior: Hyper,
-    pub learn_min_points: usize,
+    pub(crate) learn_min_points: usize,
     pub learn_points: usize,
-    pub plan_time_limit: Duration,
+    pub(crate) plan_time_limit: Duration,
     pub origin: [f64; 2],
     pub seed: u64,
 }

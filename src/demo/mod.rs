@@ -75,7 +75,6 @@ pub struct Setup {
     pub settings: Settings,
     pub seed: u64,
     pub budget: usize,
-    pub initial_dives: usize,
 }
 
 /// Initial dives for a budget: three (the paper's) when the budget allows three planned
@@ -101,12 +100,11 @@ impl Setup {
             BedSource::File(path) => site_from_file(path, res)?,
         };
         let settings = Settings::default();
-        let initial_dives = initial_count(req.budget);
         let g = site.grid;
         let mut cfg = base.clone();
         cfg.mission.bounds = [g.xmin, g.ymin, g.xmax(), g.ymax()];
         cfg.mission.budget = req.budget;
-        cfg.mission.initial_dives = initial_dives;
+        cfg.mission.initial_dives = initial_count(req.budget);
         cfg.mission.initial_plan = None;
         if let Some(p) = req.policy {
             cfg.policy.kind = p;
@@ -156,7 +154,6 @@ impl Setup {
             settings,
             seed: req.seed,
             budget: req.budget,
-            initial_dives,
         })
     }
 

@@ -24,7 +24,7 @@ pub struct Summary {
     pub overlap: Option<DiveMetrics>,
     /// Whole demo and the mission alone, wall seconds.
     pub wall_s: f64,
-    pub mission_wall_s: f64,
+    pub(crate) mission_wall_s: f64,
 }
 
 fn pair(m: Option<DiveMetrics>) -> String {

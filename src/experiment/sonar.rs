@@ -22,8 +22,8 @@ pub struct DiveStats {
     pub pings: usize,
     pub dvl_records: usize,
     pub points: usize,
-    pub sonar_drops: u64,
-    pub dvl_drops: u64,
+    pub(crate) sonar_drops: u64,
+    pub(crate) dvl_drops: u64,
     /// Simulated seconds flown.
     pub duration: f64,
     pub completed: bool,

@@ -39,9 +39,9 @@ pub enum NavSource {
 /// What the stream could not use, beside the reconstructor's own counts.
 #[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
 pub struct StreamStats {
-    pub pings_in: u64,
-    pub dvl_in: u64,
-    pub fixes_in: u64,
+    pub(crate) pings_in: u64,
+    pub(crate) dvl_in: u64,
+    pub(crate) fixes_in: u64,
     /// Pings with no pose (no navigation yet, or the track had no record near them).
     pub no_navigation: u64,
     /// Pings older than one already reconstructed (the stream is in time order).
@@ -89,7 +89,7 @@ impl DepthStream {
         self.stats
     }
 
-    pub fn recon_stats(&self) -> ReconStats {
+    pub(crate) fn recon_stats(&self) -> ReconStats {
         self.recon.stats()
     }
 

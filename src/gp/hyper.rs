@@ -84,7 +84,8 @@ impl Hyper {
         Self::checked(crate::jsonfile::read(path)?, path)
     }
 
-    pub fn parse_json(text: &str, path: &Path) -> Result<Self, InputError> {
+    #[cfg(test)]
+    fn parse_json(text: &str, path: &Path) -> Result<Self, InputError> {
         Self::checked(crate::jsonfile::parse(text, path)?, path)
     }
 
@@ -93,7 +94,7 @@ impl Hyper {
         Ok(h)
     }
 
-    pub fn write_json(&self, path: &Path) -> Result<(), InputError> {
+    pub(crate) fn write_json(&self, path: &Path) -> Result<(), InputError> {
         crate::jsonfile::write(path, self)
     }
 }

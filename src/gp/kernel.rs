@@ -6,7 +6,7 @@ use super::hyper::Hyper;
 /// SE-ARD kernel over the first `dim` coordinates of an [`Input`].
 #[derive(Debug, Clone, PartialEq)]
 pub struct SeArd {
-    pub signal_var: f64,
+    pub(crate) signal_var: f64,
     /// `1/ℓ_i` per used dimension.
     pub inv_ls: Vec<f64>,
 }

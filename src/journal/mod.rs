@@ -196,7 +196,7 @@ pub struct JournalStats {
     pub segments: u64,
     /// Group commits done and the wall time of the last one (µs since the epoch).
     pub commits: u64,
-    pub last_commit_wall_us: Option<u64>,
+    pub(crate) last_commit_wall_us: Option<u64>,
     /// Records not journaled (queue full, cap, disk full, write error) and their payload bytes.
     pub dropped_records: u64,
     pub dropped_bytes: u64,

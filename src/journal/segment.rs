@@ -158,10 +158,10 @@ impl SegmentReader {
 #[derive(Debug, Clone, Copy, Default)]
 pub struct Scan {
     pub records: u64,
-    pub last_seq: Option<u64>,
+    pub(crate) last_seq: Option<u64>,
     /// End of the last good frame (0 when even the magic is bad).
     pub good_len: u64,
-    pub file_len: u64,
+    pub(crate) file_len: u64,
 }
 
 /// Read a whole segment, checking every frame.

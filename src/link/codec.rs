@@ -206,7 +206,7 @@ impl FrameDecoder {
         Self::default()
     }
 
-    pub fn with_options(opts: DecoderOptions) -> Self {
+    pub(crate) fn with_options(opts: DecoderOptions) -> Self {
         FrameDecoder {
             opts,
             ..Self::default()

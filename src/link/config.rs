@@ -86,7 +86,7 @@ pub struct LinkConfig {
     pub reopen_after_silence_s: f64,
     /// First and longest wait between reopen attempts, ms (doubling in between).
     pub reopen_backoff_min_ms: u64,
-    pub reopen_backoff_max_ms: u64,
+    pub(crate) reopen_backoff_max_ms: u64,
 }
 
 impl Default for LinkConfig {
@@ -189,25 +189,25 @@ impl LinkConfig {
         Ok(())
     }
 
-    pub fn mission_timeout(&self) -> Duration {
+    pub(crate) fn mission_timeout(&self) -> Duration {
         Duration::from_millis(self.mission_timeout_ms)
     }
-    pub fn item_timeout(&self) -> Duration {
+    pub(crate) fn item_timeout(&self) -> Duration {
         Duration::from_millis(self.item_timeout_ms)
     }
-    pub fn command_timeout(&self) -> Duration {
+    pub(crate) fn command_timeout(&self) -> Duration {
         Duration::from_millis(self.command_timeout_ms)
     }
-    pub fn heartbeat_interval(&self) -> Duration {
+    pub(crate) fn heartbeat_interval(&self) -> Duration {
         Duration::from_millis(self.heartbeat_interval_ms)
     }
     pub fn boot_wait(&self) -> Duration {
         Duration::from_secs_f64(self.boot_wait_s)
     }
-    pub fn surfaced_hold(&self) -> Duration {
+    pub(crate) fn surfaced_hold(&self) -> Duration {
         Duration::from_secs_f64(self.surfaced_hold_s)
     }
-    pub fn approval_repeat(&self) -> Duration {
+    pub(crate) fn approval_repeat(&self) -> Duration {
         Duration::from_millis(self.approval_repeat_ms)
     }
 }

@@ -56,7 +56,11 @@ pub struct MissionItem {
 }
 
 impl MissionItem {
-    pub fn to_message(&self, target_system: u8, target_component: u8) -> MISSION_ITEM_INT_DATA {
+    pub(crate) fn to_message(
+        self,
+        target_system: u8,
+        target_component: u8,
+    ) -> MISSION_ITEM_INT_DATA {
         MISSION_ITEM_INT_DATA {
             param1: self.params[0],
             param2: self.params[1],

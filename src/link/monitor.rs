@@ -34,16 +34,16 @@ pub struct VehicleState {
     pub autopilot_type: Option<(MavAutopilot, MavType)>,
     /// Show modes by name where known (`link.autopilot = "ardusub"`), else as numbers.
     pub mode_names: bool,
-    pub system_status: Option<MavState>,
-    pub mission_current: Option<u16>,
-    pub mission_total: Option<u16>,
-    pub last_reached: Option<u16>,
-    pub gps_fix_type: Option<GpsFixType>,
-    pub satellites: Option<u8>,
-    pub last_fix: Option<GpsFix>,
+    pub(crate) system_status: Option<MavState>,
+    pub(crate) mission_current: Option<u16>,
+    pub(crate) mission_total: Option<u16>,
+    pub(crate) last_reached: Option<u16>,
+    pub(crate) gps_fix_type: Option<GpsFixType>,
+    pub(crate) satellites: Option<u8>,
+    pub(crate) last_fix: Option<GpsFix>,
     /// Dives finished (surface point reached) since the mission was set.
     pub dives_finished: usize,
-    pub last_status_text: Option<String>,
+    pub(crate) last_status_text: Option<String>,
     /// 3D fixes reported while deeper than [`MAX_FIX_DEPTH_M`] (not emitted).
     pub submerged_fixes_ignored: u64,
     /// Usable fixes (3D, at the surface) received.
@@ -174,7 +174,8 @@ impl Monitor {
         m
     }
 
-    pub fn with_rule(mut self, rule: SurfaceRule) -> Self {
+    #[cfg(test)]
+    fn with_rule(mut self, rule: SurfaceRule) -> Self {
         self.rule = rule;
         self
     }
@@ -200,7 +201,7 @@ impl Monitor {
         self.active_seen = true;
     }
 
-    pub fn set_system_id(&mut self, system_id: u8) {
+    pub(crate) fn set_system_id(&mut self, system_id: u8) {
         self.system_id = system_id;
     }
 

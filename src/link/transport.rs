@@ -97,9 +97,9 @@ impl std::fmt::Display for Address {
 /// How the link behaves; see [`LinkOptions::from_config`].
 #[derive(Debug, Clone)]
 pub struct LinkOptions {
-    pub reopen_after_silence: Duration,
-    pub backoff_min: Duration,
-    pub backoff_max: Duration,
+    pub(crate) reopen_after_silence: Duration,
+    pub(crate) backoff_min: Duration,
+    pub(crate) backoff_max: Duration,
     pub decoder: DecoderOptions,
     pub system_id: u8,
     pub component_id: u8,

@@ -28,8 +28,8 @@ pub struct UploadConfig {
     pub item_timeout: Duration,
     /// Resends without progress before failing.
     pub retries: u32,
-    pub command_timeout: Duration,
-    pub command_retries: u32,
+    pub(crate) command_timeout: Duration,
+    pub(crate) command_retries: u32,
     /// Read the mission back and compare before starting.
     pub verify: bool,
     /// Skip item 0 when comparing (ArduPilot reports its own home there).
@@ -43,7 +43,7 @@ pub struct UploadConfig {
 }
 
 impl UploadConfig {
-    pub fn from_link(cfg: &super::LinkConfig, target_system: u8) -> Self {
+    pub(crate) fn from_link(cfg: &super::LinkConfig, target_system: u8) -> Self {
         UploadConfig {
             target_system,
             target_component: cfg.autopilot_component_id,
@@ -147,8 +147,8 @@ pub enum Outcome {
 #[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
 pub struct UploadStats {
     pub requests: u32,
-    pub duplicate_requests: u32,
-    pub legacy_requests: u32,
+    pub(crate) duplicate_requests: u32,
+    pub(crate) legacy_requests: u32,
     pub resends: u32,
     pub ignored: u32,
 }
@@ -267,7 +267,8 @@ impl Upload {
         self.stats
     }
 
-    pub fn is_done(&self) -> bool {
+    #[cfg(test)]
+    fn is_done(&self) -> bool {
         self.state == State::Done
     }
 

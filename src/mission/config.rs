@@ -160,12 +160,12 @@ pub struct PortsConfig {
     pub sonar: String,
     /// Sidescan wire format: `81s` (Imagenex SportScan records) or `xtf`.
     pub sonar_format: SonarFormat,
-    pub sonar_baud: u32,
+    pub(crate) sonar_baud: u32,
     /// DVL serial device.
     pub dvl: String,
     /// DVL wire format: `pd0` (Teledyne RDI) or `wrz` (Water Linked).
     pub dvl_format: DvlFormat,
-    pub dvl_baud: u32,
+    pub(crate) dvl_baud: u32,
 }
 
 impl Default for PortsConfig {

@@ -130,12 +130,12 @@ pub struct Settings {
     pub budget: usize,
     pub initial: Vec<Dive>,
     pub policy: PolicyConfig,
-    pub upload_attempts: u32,
-    pub upload_retry_ms: u64,
+    pub(crate) upload_attempts: u32,
+    pub(crate) upload_retry_ms: u64,
     /// Vehicle speed (m/s) and slack (ms) of the surfacing deadline: a batch's dives must end
     /// within twice their flying time plus the slack.
     pub speed_mps: f64,
-    pub dive_slack_ms: u64,
+    pub(crate) dive_slack_ms: u64,
 }
 
 /// What a restart needs to carry on: journaled after every change, restored by
@@ -147,7 +147,7 @@ pub struct Saved {
     pub pending: Vec<MissionDive>,
     pub upload: u32,
     pub batch: Vec<MissionDive>,
-    pub batch_done: usize,
+    pub(crate) batch_done: usize,
     pub plans: u32,
     #[serde(skip_serializing_if = "Option::is_none")]
     pub status: Option<String>,

@@ -74,8 +74,8 @@ pub struct Pd0Ensemble {
     /// What navigation uses: time, vehicle-motion velocity, ranges, attitude, depth.
     pub dvl: DvlRecord,
     pub frame: CoordFrame,
-    pub n_beams: u8,
-    pub n_cells: u8,
+    pub(crate) n_beams: u8,
+    pub(crate) n_cells: u8,
     /// m/s as the instrument used it.
     pub sound_speed: f64,
     /// °C.

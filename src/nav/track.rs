@@ -105,7 +105,7 @@ impl Pose {
 /// Counts of what the track could not use, by reason.
 #[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
 pub struct TrackStats {
-    pub dvl_used: u64,
+    pub(crate) dvl_used: u64,
     pub fixes: u64,
     /// Records older than the newest one already taken.
     pub out_of_order: u64,

@@ -111,8 +111,8 @@ fn pieces(t: &Transect, poly: &[[f64; 2]]) -> Vec<Where> {
 /// Where dives may be flown.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Area {
-    pub outer: Polygon,
-    pub no_go: Vec<Polygon>,
+    pub(crate) outer: Polygon,
+    pub(crate) no_go: Vec<Polygon>,
 }
 
 impl Area {

@@ -87,7 +87,7 @@ impl Transect {
             || (d(self.start, other.end) <= tol && d(self.end, other.start) <= tol)
     }
 
-    pub fn to_dive(self) -> Dive {
+    pub(crate) fn to_dive(self) -> Dive {
         Dive::new(self.start, self.end)
     }
 

@@ -29,7 +29,7 @@ pub const COLOURS: [[u8; 3]; 8] = [
 
 /// Chart size, pixels.
 pub const WIDTH: u32 = 640;
-pub const HEIGHT: u32 = 400;
+pub(crate) const HEIGHT: u32 = 400;
 
 /// A line chart of `series`; the y axis starts at 0 when every value is ≥ 0.
 pub fn line_chart(series: &[Series]) -> Result<Figure, ReportError> {

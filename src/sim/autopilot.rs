@@ -41,7 +41,7 @@ struct Upload {
 /// Counters of what the autopilot saw and did, for logs and tests.
 #[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
 pub struct AutopilotStats {
-    pub frames_in: u64,
+    pub(crate) frames_in: u64,
     /// Incoming frames dropped by fault injection.
     pub dropped_in: u64,
     /// Outgoing frames dropped / corrupted by fault injection.
@@ -49,9 +49,9 @@ pub struct AutopilotStats {
     pub corrupted_out: u64,
     /// Bytes and frames the frame decoder rejected (garbage, bad CRC, ...).
     pub decoder_garbage_bytes: u64,
-    pub decoder_dropped_frames: u64,
-    pub missions_accepted: u64,
-    pub reboots: u64,
+    pub(crate) decoder_dropped_frames: u64,
+    pub(crate) missions_accepted: u64,
+    pub(crate) reboots: u64,
     /// Messages not sent during an outage (`faults.silence_at`).
     pub silenced_out: u64,
 }

@@ -98,7 +98,7 @@ pub struct Sim {
     pings: u64,
     /// Records with a byte flipped on purpose (fault injection), per stream.
     pub corrupted_sonar: u64,
-    pub corrupted_dvl: u64,
+    pub(crate) corrupted_dvl: u64,
 }
 
 impl Sim {
@@ -276,7 +276,7 @@ pub struct Recording {
     pub truth: Vec<TruthRow>,
     /// Mission items reached, in order, and when (simulated µs since the Unix epoch).
     pub reached: Vec<usize>,
-    pub reached_us: Vec<u64>,
+    pub(crate) reached_us: Vec<u64>,
     pub completed: bool,
     /// Simulated seconds flown.
     pub duration: f64,

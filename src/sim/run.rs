@@ -26,7 +26,7 @@ pub struct LiveOptions {
     /// Stop after this many simulated seconds.
     pub duration: Option<f64>,
     pub ports_file: Option<PathBuf>,
-    pub truth_dir: Option<PathBuf>,
+    pub(crate) truth_dir: Option<PathBuf>,
     /// Fly this plan from the start, without waiting for an upload (the autopilot link still
     /// runs; an uploaded mission replaces it).
     pub plan: Option<crate::plan::PlanFile>,
@@ -56,7 +56,7 @@ impl Ports {
 /// What a run did, for its last line.
 #[derive(Debug, Clone, Default)]
 pub struct Summary {
-    pub simulated_s: f64,
+    pub(crate) simulated_s: f64,
     pub wall_s: f64,
     /// Per stream (sonar, dvl, autopilot): bytes written, records dropped on a full line.
     pub written: [u64; 3],

@@ -25,7 +25,7 @@ pub struct RecordInfo {
     pub range: u8,
     /// Pings per second.
     pub ping_rate: f64,
-    pub high_frequency: bool,
+    pub(crate) high_frequency: bool,
 }
 
 /// Encode one record. `prev_len` is the byte offset back to the previous record's start

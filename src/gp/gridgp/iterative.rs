@@ -63,7 +63,7 @@ pub struct IterativeState {
 #[derive(Debug, Clone, Copy, Default, PartialEq)]
 pub struct IterativeReport {
     pub iterations: usize,
-    pub converged: bool,
+    pub(crate) converged: bool,
     /// `|r|/|b|` at the end, worse of the two right-hand sides.
     pub residual: f64,
     /// Windows factorised (the others held no data: `P = I` there).
