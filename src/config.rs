@@ -11,13 +11,21 @@ use crate::error::InputError;
 #[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct Config {
+    /// `[map]`: the Gaussian-process depth map.
     pub map: crate::gp::MapConfig,
+    /// `[plan]`: the dive planner.
     pub plan: crate::plan::PlanConfig,
+    /// `[recon]`: sidescan shape-from-shading reconstruction.
     pub recon: crate::sonar::ReconConfig,
+    /// `[link]`: the MAVLink link to the autopilot.
     pub link: crate::link::LinkConfig,
+    /// `[mission]`: survey area, dive budget and the initial survey.
     pub mission: crate::mission::MissionConfig,
+    /// `[policy]`: when the daemon re-plans.
     pub policy: crate::policy::PolicyConfig,
+    /// `[ports]`: the sensor and autopilot ports the daemon opens.
     pub ports: crate::mission::PortsConfig,
+    /// `[journal]`: the daemon's append-only journal.
     pub journal: crate::journal::JournalConfig,
 }
 

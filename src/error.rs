@@ -5,29 +5,44 @@ use std::path::{Path, PathBuf};
 /// An error reading or writing one of the project's text formats (CSV, ASC, JSON, TOML).
 #[derive(Debug, thiserror::Error)]
 pub enum InputError {
+    /// The file could not be opened, read or written.
     #[error("{path}: {cause}")]
     Io {
+        /// The file.
         path: PathBuf,
         // The message says the cause; not also a `source()`, or `{:#}` prints it twice.
+        /// The I/O error.
         cause: std::io::Error,
     },
+    /// A syntax or value error at a line of the file.
     #[error("{path}:{line}: {msg}")]
     Parse {
+        /// The file.
         path: PathBuf,
+        /// 1-based line number.
         line: usize,
+        /// What is wrong there.
         msg: String,
     },
+    /// The file parsed but its content is invalid.
     #[error("{path}: {msg}")]
-    Invalid { path: PathBuf, msg: String },
+    Invalid {
+        /// The file.
+        path: PathBuf,
+        /// What is wrong with its content.
+        msg: String,
+    },
 }
 
 impl InputError {
+    /// The file at `path` could not be opened, read or written.
     pub fn io(path: &Path, source: std::io::Error) -> Self {
         InputError::Io {
             path: path.to_path_buf(),
             cause: source,
         }
     }
+    /// An error at `line` (1-based) of the file at `path`.
     pub fn parse(path: &Path, line: usize, msg: impl Into<String>) -> Self {
         InputError::Parse {
             path: path.to_path_buf(),
@@ -35,6 +50,7 @@ impl InputError {
             msg: msg.into(),
         }
     }
+    /// The file at `path` parsed but its content is invalid (no line to name).
     pub fn invalid(path: &Path, msg: impl Into<String>) -> Self {
         InputError::Invalid {
             path: path.to_path_buf(),

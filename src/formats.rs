@@ -38,6 +38,7 @@ impl SonarFormat {
         }
     }
 
+    /// The format's name as written on the command line and in the configuration (`81s`, `xtf`).
     pub fn name(self) -> &'static str {
         match self {
             SonarFormat::S81 => "81s",
@@ -47,6 +48,7 @@ impl SonarFormat {
 }
 
 impl DvlFormat {
+    /// The format's name as written on the command line and in the configuration (`pd0`, `wrz`).
     pub fn name(self) -> &'static str {
         match self {
             DvlFormat::Pd0 => "pd0",
@@ -66,7 +68,9 @@ impl DvlFormat {
 
 /// A DVL decoder of either format, yielding [`DvlRecord`]s.
 pub enum DvlDecoder {
+    /// Teledyne PD0 ensembles.
     Pd0(crate::nav::pd0::Pd0Decoder),
+    /// Water Linked DVL reports.
     Wrz(crate::nav::wrz::WrzDecoder),
 }
 

@@ -13,11 +13,14 @@ const E2: f64 = F * (2.0 - F);
 /// A WGS84 position in degrees.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct LatLon {
+    /// Latitude, degrees north.
     pub lat: f64,
+    /// Longitude, degrees east.
     pub lon: f64,
 }
 
 impl LatLon {
+    /// A position from latitude and longitude in degrees (unchecked).
     pub fn new(lat: f64, lon: f64) -> Self {
         LatLon { lat, lon }
     }
@@ -81,6 +84,7 @@ pub struct LocalFrame {
 }
 
 impl LocalFrame {
+    /// The local frame whose (0, 0) is `origin`.
     pub fn new(origin: LatLon) -> Self {
         let lat = origin.lat.to_radians();
         let s2 = 1.0 - E2 * lat.sin().powi(2);
@@ -92,6 +96,7 @@ impl LocalFrame {
         }
     }
 
+    /// The origin, (0, 0) of the frame.
     pub fn origin(&self) -> LatLon {
         self.origin
     }

@@ -15,10 +15,15 @@ use crate::error::InputError;
 /// The geometry of a regular grid.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct Grid {
+    /// West edge of the grid (local x, m).
     pub xmin: f64,
+    /// South edge of the grid (local y, m).
     pub ymin: f64,
+    /// Side of a square cell, m.
     pub res: f64,
+    /// Columns (cells along x).
     pub nx: usize,
+    /// Rows (cells along y).
     pub ny: usize,
 }
 
@@ -68,26 +73,32 @@ impl Grid {
         Grid::new(v[0], v[1], v[2], v[3], res)
     }
 
+    /// Number of cells, `nx × ny`.
     pub fn len(&self) -> usize {
         self.nx * self.ny
     }
 
+    /// Whether the grid has no cell.
     pub fn is_empty(&self) -> bool {
         self.len() == 0
     }
 
+    /// East edge (m): `xmin + nx·res`.
     pub fn xmax(&self) -> f64 {
         self.xmin + self.nx as f64 * self.res
     }
 
+    /// North edge (m): `ymin + ny·res`.
     pub fn ymax(&self) -> f64 {
         self.ymin + self.ny as f64 * self.res
     }
 
+    /// Area of one cell, m².
     pub fn cell_area(&self) -> f64 {
         self.res * self.res
     }
 
+    /// Row-major index of cell `(i, j)` (column `i` from the west, row `j` from the south).
     pub fn index(&self, i: usize, j: usize) -> usize {
         j * self.nx + i
     }
@@ -120,8 +131,11 @@ impl Grid {
 /// Mean depth and latent variance on a grid: what `bathyplan map` writes and `plan` reads.
 #[derive(Debug, Clone, PartialEq)]
 pub struct GridMap {
+    /// The cells.
     pub grid: Grid,
+    /// Mean depth per cell, m positive down, row-major like [`Grid::index`].
     pub depth: Vec<f64>,
+    /// Latent depth variance per cell, m², row-major like `depth`.
     pub variance: Vec<f64>,
 }
 
@@ -238,6 +252,7 @@ impl GridMap {
 /// An ESRI ASCII grid (`.asc`): values in the local frame, `None` for NODATA.
 #[derive(Debug, Clone, PartialEq)]
 pub struct AscGrid {
+    /// The cells.
     pub grid: Grid,
     /// Row-major from the south (`j = 0`), like [`Grid`], whatever the file's row order.
     pub values: Vec<Option<f64>>,
@@ -246,6 +261,7 @@ pub struct AscGrid {
 const NODATA: f64 = -9999.0;
 
 impl AscGrid {
+    /// Write the grid as ESRI ASCII (rows north to south, NODATA −9999).
     pub fn write(&self, path: &Path) -> Result<(), InputError> {
         let f = std::fs::File::create(path).map_err(|e| InputError::io(path, e))?;
         let mut w = std::io::BufWriter::new(f);
@@ -270,11 +286,13 @@ impl AscGrid {
         w.flush().map_err(io)
     }
 
+    /// Read and parse an ESRI ASCII grid file.
     pub fn read(path: &Path) -> Result<Self, InputError> {
         let text = std::fs::read_to_string(path).map_err(|e| InputError::io(path, e))?;
         Self::parse(&text, path)
     }
 
+    /// Parse ESRI ASCII grid text; `path` is used in messages.
     pub fn parse(text: &str, path: &Path) -> Result<Self, InputError> {
         let mut header = std::collections::HashMap::new();
         let mut lines = text.lines().enumerate().peekable();

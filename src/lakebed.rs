@@ -7,22 +7,41 @@ use crate::grid::{AscGrid, Grid};
 #[derive(Debug, Clone, PartialEq)]
 pub enum Lakebed {
     /// Constant depth.
-    Flat { depth: f64 },
+    Flat {
+        /// Depth, m.
+        depth: f64,
+    },
     /// A plane: `depth + gx·x + gy·y`.
-    Slope { depth: f64, gx: f64, gy: f64 },
+    Slope {
+        /// Depth at the origin, m.
+        depth: f64,
+        /// Depth gradient along x, m per m.
+        gx: f64,
+        /// Depth gradient along y, m per m.
+        gy: f64,
+    },
     /// A flat bed with a Gaussian mound rising `height` metres at `(cx, cy)`.
     Bump {
+        /// Depth of the flat bed, m.
         depth: f64,
+        /// Mound centre x, m.
         cx: f64,
+        /// Mound centre y, m.
         cy: f64,
+        /// Mound height above the bed, m.
         height: f64,
+        /// Standard deviation of the Gaussian mound, m.
         sigma: f64,
     },
     /// A flat bed with a straight ridge along y at `x = cx`, `height` metres high.
     Ridge {
+        /// Depth of the flat bed, m.
         depth: f64,
+        /// Ridge line x, m.
         cx: f64,
+        /// Ridge height above the bed, m.
         height: f64,
+        /// Standard deviation of the ridge's Gaussian cross-section, m.
         width: f64,
     },
     /// Like the paper's site: 100 m × 50 m from the origin, about 10 m deep, a ridge rising

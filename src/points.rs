@@ -32,6 +32,7 @@ impl DepthPoint {
             && self.noise_var.is_none_or(|v| v.is_finite() && v > 0.0)
     }
 
+    /// A point with no per-point noise variance (the map's noise applies).
     pub fn new(x: f64, y: f64, depth: f64) -> Self {
         DepthPoint {
             x,

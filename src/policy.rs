@@ -15,13 +15,18 @@ use serde::{Deserialize, Serialize};
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "lowercase")]
 pub enum PolicyKind {
+    /// Plan the remaining budget once, after the initial survey.
     Preplanned,
+    /// Re-plan the remaining budget at every surfacing.
     Replan,
+    /// Re-plan at most `cycles` times after the first plan, evenly spread.
     Cycles,
+    /// Re-plan only when a fresh plan beats the kept remainder by more than `selective_gain`.
     Selective,
 }
 
 impl PolicyKind {
+    /// The policy's name as written in `[policy] kind`.
     pub fn name(self) -> &'static str {
         match self {
             PolicyKind::Preplanned => "preplanned",
@@ -51,6 +56,7 @@ impl std::str::FromStr for PolicyKind {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct PolicyConfig {
+    /// Which policy decides.
     pub kind: PolicyKind,
     /// `cycles`: re-plans after the first plan.
     pub cycles: usize,
@@ -77,6 +83,7 @@ impl Default for PolicyConfig {
 }
 
 impl PolicyConfig {
+    /// Check the ranges; the error names the key.
     pub fn validate(&self) -> Result<(), String> {
         if !(self.selective_gain.is_finite() && self.selective_gain >= 0.0) {
             return Err(format!(
@@ -147,14 +154,18 @@ pub struct Figures {
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "lowercase")]
 pub enum Choice {
+    /// Fly the kept remainder of the plan.
     Keep,
+    /// Fly the fresh plan.
     Replan,
 }
 
 /// A decision and its reason in words.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Decision {
+    /// Keep or re-plan.
     pub choice: Choice,
+    /// Why, in words (for the decision record).
     pub reason: String,
 }
 

@@ -62,18 +62,23 @@ pub struct DropCounts {
 }
 
 impl DropCounts {
+    /// Dropped events for `reason`.
     pub fn events(&self, reason: DropReason) -> u64 {
         self.events[reason.index()]
     }
+    /// Dropped bytes for `reason`.
     pub fn bytes(&self, reason: DropReason) -> u64 {
         self.bytes[reason.index()]
     }
+    /// Dropped events of every reason.
     pub fn total_events(&self) -> u64 {
         self.events.iter().sum()
     }
+    /// Dropped bytes of every reason.
     pub fn total_bytes(&self) -> u64 {
         self.bytes.iter().sum()
     }
+    /// Whether nothing was dropped.
     pub fn is_empty(&self) -> bool {
         self.total_bytes() == 0
     }
@@ -110,11 +115,24 @@ impl fmt::Display for DropCounts {
 #[derive(Debug)]
 pub enum Step<R> {
     /// A record occupying the first `used` bytes.
-    Record { used: usize, record: R },
+    Record {
+        /// Bytes the frame occupies.
+        used: usize,
+        /// The parsed record.
+        record: R,
+    },
     /// A sound frame of `used` bytes that is dropped for `reason` (unsupported type, bad field).
-    Skip { used: usize, reason: DropReason },
+    Skip {
+        /// Bytes the frame occupies.
+        used: usize,
+        /// Why it is dropped.
+        reason: DropReason,
+    },
     /// A sound frame of `used` bytes that only updates the format's state (a file header).
-    Consumed { used: usize },
+    Consumed {
+        /// Bytes the frame occupies.
+        used: usize,
+    },
     /// Not a valid frame here (bad checksum, implausible header): drop this start byte and
     /// resynchronise; the bytes up to the next record are counted as one run under `reason`
     /// (or under the reason of the run already in progress).
@@ -126,6 +144,7 @@ pub enum Step<R> {
 /// One wire format: how to find and parse frames in a byte slice. Pure; may keep state that
 /// earlier frames establish (the XTF file header's channel table).
 pub trait Format {
+    /// What a parsed frame yields.
     type Record;
     /// Largest frame `parse` will wait for; it must `Reject` any frame that claims more.
     const MAX_FRAME: usize;
@@ -138,6 +157,7 @@ pub trait Format {
 
 /// The push/pull interface every decoder offers.
 pub trait Decoder {
+    /// What the decoder yields.
     type Record;
     /// Append bytes from the wire or a file.
     fn push(&mut self, bytes: &[u8]);
@@ -227,6 +247,7 @@ pub struct Framed<F: Format> {
 }
 
 impl<F: Format> Framed<F> {
+    /// A decoder of `format` with an empty buffer and no drops.
     pub fn new(format: F) -> Self {
         Framed {
             format,
