@@ -14,15 +14,23 @@ use super::{merge_by_time, DepthStream, NavSource, StreamStats};
 /// Why a pair of logs cannot be reconstructed.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum LogsError {
+    /// No ping carries a position (no origin for the local frame).
     #[error("no ping carries a position; pass --origin LAT,LON")]
     NoPosition,
+    /// The DVL log decoded to no record.
     #[error("no DVL records")]
     NoDvl,
+    /// The DVL log's time span does not overlap the sonar log's.
     #[error(
         "the DVL log ({:.1} .. {:.1} s since the epoch) does not overlap the sonar log ({:.1} .. {:.1} s): nothing to dead-reckon the pings with",
         dvl_s[0], dvl_s[1], sonar_s[0], sonar_s[1]
     )]
-    NoOverlap { dvl_s: [f64; 2], sonar_s: [f64; 2] },
+    NoOverlap {
+        /// First and last DVL record time, s since the Unix epoch.
+        dvl_s: [f64; 2],
+        /// First and last ping time, s since the Unix epoch.
+        sonar_s: [f64; 2],
+    },
 }
 
 /// Put decoded pings in the order the reconstruction needs: port samples nearest-first (some
@@ -72,8 +80,11 @@ pub fn order_dvl(pings: &[Ping], dvl: &mut [DvlRecord]) -> Result<(), LogsError>
 /// What a reconstruction of whole logs gave.
 #[derive(Debug, Clone)]
 pub struct Reconstruction {
+    /// The depth points, in the local frame.
     pub points: Vec<DepthPoint>,
+    /// The stream's counts.
     pub stream: StreamStats,
+    /// The reconstruction's counts.
     pub recon: ReconStats,
     /// The DVL dead reckoning's counts, when there was a DVL log.
     pub track: Option<TrackStats>,

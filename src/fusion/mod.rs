@@ -48,6 +48,7 @@ pub struct StreamStats {
     pub out_of_order: u64,
     /// DVL records that received heading/attitude from a sonar record.
     pub attitude_from_sonar: u64,
+    /// Depth points emitted.
     pub points: u64,
 }
 
@@ -70,6 +71,7 @@ pub struct DepthStream {
 }
 
 impl DepthStream {
+    /// A stream reconstructing with `cfg` in `frame`, its poses from `nav`.
     pub fn new(cfg: ReconConfig, frame: LocalFrame, nav: NavSource) -> Self {
         DepthStream {
             nav,
@@ -85,6 +87,7 @@ impl DepthStream {
         }
     }
 
+    /// The counts so far.
     pub fn stats(&self) -> StreamStats {
         self.stats
     }
@@ -93,6 +96,7 @@ impl DepthStream {
         self.recon.stats()
     }
 
+    /// The dead-reckoned track the stream keeps.
     pub fn track(&self) -> &Track {
         &self.track
     }
@@ -253,12 +257,16 @@ fn fill_from_ping(pose: &mut Pose, ping: &Ping) {
 /// One time-ordered input of a [`DepthStream`].
 #[derive(Debug, Clone)]
 pub enum Input {
+    /// A sidescan ping.
     Ping(Ping),
+    /// A DVL record.
     Dvl(DvlRecord),
+    /// A GPS fix.
     Fix(GpsFix),
 }
 
 impl Input {
+    /// The input's time, µs since the Unix epoch.
     pub fn t_us(&self) -> u64 {
         match self {
             Input::Ping(p) => p.t_us,

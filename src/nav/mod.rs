@@ -29,7 +29,9 @@ pub struct DvlRecord {
     pub altitude: Option<f64>,
     /// Degrees clockwise from north, `[0, 360)`.
     pub heading: Option<f64>,
+    /// Pitch, degrees, as the instrument reports it.
     pub pitch: Option<f64>,
+    /// Roll, degrees, as the instrument reports it.
     pub roll: Option<f64>,
     /// Transducer depth below the surface, metres.
     pub depth: Option<f64>,
@@ -52,8 +54,11 @@ pub struct BeamGeometry {
 /// A GPS fix at the surface (from the autopilot link or a sonar record).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct GpsFix {
+    /// Microseconds since the Unix epoch.
     pub t_us: u64,
+    /// Latitude, degrees (WGS84).
     pub lat: f64,
+    /// Longitude, degrees (WGS84).
     pub lon: f64,
     /// Horizontal accuracy, metres (1σ), when known.
     pub h_acc: Option<f64>,

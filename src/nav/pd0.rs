@@ -38,13 +38,18 @@ const ID_BOTTOM: u16 = 0x0600;
 /// The frame velocities are reported in (fixed leader `EX` bits 4–3).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum CoordFrame {
+    /// Along each beam.
     Beam,
+    /// Instrument axes.
     Instrument,
+    /// Ship (vehicle) axes.
     Ship,
+    /// Earth: east, north, up.
     Earth,
 }
 
 impl CoordFrame {
+    /// Lower-case name for messages.
     pub fn name(self) -> &'static str {
         match self {
             CoordFrame::Beam => "beam",
@@ -63,8 +68,11 @@ pub struct BottomTrack {
     /// Velocity per beam or axis as recorded (bottom relative to instrument), mm/s;
     /// `-32768` = bad.
     pub velocity_mm_s: [i16; 4],
+    /// Bottom-track correlation magnitude per beam (raw counts).
     pub correlation: [u8; 4],
+    /// Bottom-track evaluation amplitude per beam (raw counts).
     pub amplitude: [u8; 4],
+    /// Bottom-track percent good per beam.
     pub percent_good: [u8; 4],
 }
 
@@ -73,6 +81,7 @@ pub struct BottomTrack {
 pub struct Pd0Ensemble {
     /// What navigation uses: time, vehicle-motion velocity, ranges, attitude, depth.
     pub dvl: DvlRecord,
+    /// The frame `velocity_mm_s` is in.
     pub frame: CoordFrame,
     pub(crate) n_beams: u8,
     pub(crate) n_cells: u8,
@@ -118,6 +127,7 @@ pub struct Pd0;
 pub type Pd0Decoder = Framed<Pd0>;
 
 impl Pd0Decoder {
+    /// A PD0 decoder with an empty buffer.
     pub fn pd0() -> Self {
         Framed::new(Pd0)
     }

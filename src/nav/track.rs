@@ -40,6 +40,7 @@ impl Default for TrackConfig {
 }
 
 impl TrackConfig {
+    /// Check the ranges; the error names the key.
     pub fn validate(&self) -> Result<(), String> {
         if !(self.drift_fraction >= 0.0 && self.drift_fraction.is_finite()) {
             return Err("recon.nav.drift_fraction must be a finite number >= 0".into());
@@ -106,6 +107,7 @@ impl Pose {
 #[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
 pub struct TrackStats {
     pub(crate) dvl_used: u64,
+    /// GPS fixes taken (position resets).
     pub fixes: u64,
     /// Records older than the newest one already taken.
     pub out_of_order: u64,
@@ -136,6 +138,7 @@ pub struct Track {
 }
 
 impl Track {
+    /// An empty track in `frame`.
     pub fn new(cfg: TrackConfig, frame: LocalFrame) -> Self {
         let cap = cfg.history_len;
         Track {
@@ -152,10 +155,12 @@ impl Track {
         }
     }
 
+    /// The counts so far.
     pub fn stats(&self) -> TrackStats {
         self.stats
     }
 
+    /// The local frame positions are in.
     pub fn frame(&self) -> &LocalFrame {
         &self.frame
     }

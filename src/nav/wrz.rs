@@ -25,6 +25,7 @@ const MAX_SENTENCE: usize = 512;
 /// One `wru` transducer report.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Transducer {
+    /// Transducer (beam) number.
     pub id: u8,
     /// Along-beam velocity, m/s.
     pub velocity: f64,
@@ -41,11 +42,15 @@ pub struct WlPosition {
     pub t_us: u64,
     /// North, east, down from the reset point, m.
     pub ned: [f64; 3],
+    /// Position standard deviation as reported, m.
     pub pos_std: f64,
+    /// Roll, degrees.
     pub roll: f64,
+    /// Pitch, degrees.
     pub pitch: f64,
     /// Degrees, `[0, 360)`.
     pub yaw: f64,
+    /// Status word as reported (0 ok).
     pub status: u32,
 }
 
@@ -56,12 +61,16 @@ pub struct WlPosition {
 pub enum WlReport {
     /// `wrz`: time of validity, body velocity (`None` unless valid), altitude, figure of merit.
     Velocity {
+        /// Time, velocity, altitude and figure of merit as a DVL record.
         dvl: DvlRecord,
         /// 3×3 velocity covariance, row-major, (m/s)².
         covariance: [f64; 9],
+        /// Status word as reported (0 ok).
         status: u32,
     },
+    /// `wru`: one transducer.
     Transducer(Transducer),
+    /// `wrp`: dead-reckoned position and attitude.
     Position(WlPosition),
 }
 
@@ -99,6 +108,7 @@ pub struct WaterLinked;
 pub type WrzDecoder = Framed<WaterLinked>;
 
 impl WrzDecoder {
+    /// A Water Linked decoder with an empty buffer.
     pub fn wrz() -> Self {
         Framed::new(WaterLinked)
     }

@@ -10,8 +10,11 @@ use super::{draw_err, encode_png, nice_ticks, tick_label, Figure, ReportError};
 /// One line: a name (for the caption's legend), an RGB colour and `(x, y)` points.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Series {
+    /// Legend name.
     pub name: String,
+    /// Line colour, RGB.
     pub colour: [u8; 3],
+    /// `(x, y)` points in data units, drawn in order.
     pub points: Vec<(f64, f64)>,
 }
 

@@ -8,17 +8,24 @@ use super::Figure;
 /// One piece of a report, in order.
 #[derive(Debug, Clone, PartialEq)]
 pub enum Block {
+    /// A section heading.
     Heading(String),
+    /// A paragraph of text.
     Paragraph(String),
     /// A figure with its caption (title, axes, units: the figure itself holds only numbers).
     Figure {
+        /// The figure.
         figure: Figure,
+        /// Its caption.
         caption: String,
     },
     /// Coloured swatches with names: the legend of the line charts that follow.
     Legend(Vec<(String, [u8; 3])>),
+    /// A table.
     Table {
+        /// Column headings.
         header: Vec<String>,
+        /// Rows of cells, in column order.
         rows: Vec<Vec<String>>,
     },
 }

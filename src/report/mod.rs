@@ -28,8 +28,11 @@ pub use tracks::tracks;
 /// (for the caption).
 #[derive(Debug, Clone, PartialEq)]
 pub struct Figure {
+    /// The PNG file's bytes.
     pub png: Vec<u8>,
+    /// Width, pixels.
     pub width: u32,
+    /// Height, pixels.
     pub height: u32,
     /// `(low, high)` of the colour bar or the y axis.
     pub range: (f64, f64),
@@ -38,10 +41,13 @@ pub struct Figure {
 /// Failures drawing or encoding a figure.
 #[derive(Debug, thiserror::Error)]
 pub enum ReportError {
+    /// Drawing failed.
     #[error("drawing the figure: {0}")]
     Draw(String),
+    /// PNG encoding failed.
     #[error("encoding the PNG: {0}")]
     Encode(String),
+    /// The input cannot be drawn (sizes that disagree, a figure beyond the size limit).
     #[error("{0}")]
     Input(String),
 }

@@ -10,15 +10,20 @@ use crate::plan::Dive;
 /// One strategy's per-dive figures: `(dive number, total variance m⁴, RMSE m)`.
 #[derive(Debug, Clone, PartialEq)]
 pub struct DiveSeries {
+    /// Strategy name (legend).
     pub name: String,
+    /// Per dive: `(dive number, total variance m⁴, RMSE m)`.
     pub dives: Vec<(usize, f64, f64)>,
 }
 
 /// A figure with the file name and caption it is written under.
 #[derive(Debug, Clone, PartialEq)]
 pub struct NamedFigure {
+    /// File name of the figure.
     pub name: String,
+    /// Its caption.
     pub caption: String,
+    /// The figure.
     pub figure: Figure,
 }
 
