@@ -22,7 +22,9 @@ use crate::stream::{iso_utc, Decoder, DropCounts, DropReason};
 /// their names there.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum StreamFormat {
+    /// A sidescan format.
     Sonar(SonarFormat),
+    /// A DVL format.
     Dvl(DvlFormat),
 }
 
@@ -54,6 +56,7 @@ impl StreamFormat {
     }
 }
 
+/// `bathyplan decode`'s arguments.
 #[derive(Debug, clap::Args)]
 pub struct Args {
     /// Log file to decode.
@@ -250,6 +253,7 @@ impl Span {
     }
 }
 
+/// Run `bathyplan decode`.
 pub fn run(args: Args, _cfg: &Config) -> anyhow::Result<()> {
     let out = File::create(&args.out).map_err(|e| InputError::io(&args.out, e))?;
     let mut w = BufWriter::new(out);

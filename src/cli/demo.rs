@@ -22,6 +22,7 @@ use crate::grid::GridMap;
 use crate::plan::Dive;
 use crate::policy::PolicyKind;
 
+/// `bathyplan demo`'s arguments.
 #[derive(Debug, clap::Args)]
 pub struct Args {
     /// Output directory (created if missing): report.html and its PNGs, the daemon's state
@@ -50,6 +51,7 @@ pub struct Args {
 /// Wall-clock limit of the mission: past it the daemon is stopped and the report written.
 const MISSION_LIMIT: Duration = Duration::from_secs(600);
 
+/// Run `bathyplan demo`.
 pub fn run(args: Args, cfg: &Config) -> anyhow::Result<()> {
     let t0 = Instant::now();
     if !(args.speedup.is_finite() && args.speedup > 0.0 && args.speedup <= 1000.0) {

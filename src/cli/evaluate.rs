@@ -9,6 +9,7 @@ use crate::plan::exact::ExactModel;
 use crate::plan::transect::Transect;
 use crate::plan::{evaluate, ObjectiveKind, PlanFile};
 
+/// `bathyplan evaluate`'s arguments.
 #[derive(Debug, clap::Args)]
 pub struct Args {
     /// Map CSV (`x,y,depth,variance`).
@@ -30,6 +31,7 @@ pub struct Args {
     pub objective: ObjectiveKind,
 }
 
+/// Run `bathyplan evaluate`.
 pub fn run(args: Args, cfg: &Config) -> anyhow::Result<()> {
     let plan = PlanFile::read(&args.plan)?;
     // The swath and α the plan was made with, unless the flags say otherwise.

@@ -12,6 +12,7 @@ use crate::experiment::{self, summary, DepthSource, Kind, Settings, Site};
 use crate::grid::AscGrid;
 use crate::lakebed::Lakebed;
 
+/// Which of the paper's experiments to run.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
 pub enum Which {
     /// §4.2: three evenly spaced initial dives, then three by each strategy (variance,
@@ -22,6 +23,7 @@ pub enum Which {
     Replan,
 }
 
+/// `bathyplan experiment`'s arguments.
 #[derive(Debug, clap::Args)]
 pub struct Args {
     /// Which experiment.
@@ -107,6 +109,7 @@ fn settings(args: &Args, cfg: &Config) -> anyhow::Result<Settings> {
     Ok(s)
 }
 
+/// Run `bathyplan experiment`.
 pub fn run(args: Args, cfg: &Config) -> anyhow::Result<()> {
     let t0 = Instant::now();
     let site = site(&args.lakebed, cfg)?;

@@ -13,6 +13,7 @@ use crate::gp::{DepthMap, ExactGp, Hyper, MapConfig, TrainingSet};
 use crate::grid::{AscGrid, Grid, GridMap};
 use crate::points::{read_points_csv, DepthPoint};
 
+/// `bathyplan map`'s arguments.
 #[derive(Debug, clap::Args)]
 pub struct Args {
     /// Points CSV (`x,y,depth`, optional `noise_var`); without it, the built-in example: the
@@ -53,6 +54,7 @@ pub struct Args {
     pub asc: Option<String>,
 }
 
+/// Run `bathyplan map`.
 pub fn run(args: Args, cfg: &Config) -> anyhow::Result<()> {
     let t0 = Instant::now();
     let mut mc = cfg.map.clone();

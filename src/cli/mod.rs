@@ -26,7 +26,9 @@ pub mod upload;
 #[derive(Debug, thiserror::Error)]
 #[error("{msg}")]
 pub struct Failed {
+    /// Process exit code.
     pub code: u8,
+    /// What failed, for stderr.
     pub msg: String,
 }
 
@@ -50,6 +52,7 @@ pub(crate) struct Cli {
 
 #[derive(Debug, Subcommand)]
 #[allow(clippy::large_enum_variant)] // parsed once; boxing buys nothing
+/// The subcommands, one module each.
 pub enum Command {
     /// Start here: a whole adaptive mission (simulator + onboard daemon) on the paper-like
     /// lakebed, compared with the lawnmower; writes DIR/report.html and a five-line summary.

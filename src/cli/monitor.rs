@@ -13,6 +13,7 @@ use crate::link::peer::PeerEvent;
 use crate::link::session::{run_session, SessionCommand, SessionEvent};
 use crate::link::transport::LinkIo;
 
+/// `bathyplan monitor`'s arguments.
 #[derive(Debug, clap::Args)]
 pub struct Args {
     /// Link address: serial:PATH:BAUD, udpout:HOST:PORT or tcpout:HOST:PORT (default: link.address).
@@ -58,6 +59,7 @@ pub fn state_line(t: f64, s: &VehicleState) -> String {
     )
 }
 
+/// Run `bathyplan monitor`.
 pub fn run(args: Args, cfg: &Config) -> anyhow::Result<()> {
     let link = &cfg.link;
     let addr = crate::cli::upload::link_address(args.link.as_deref(), link)?;

@@ -12,6 +12,7 @@ use crate::grid::GridMap;
 use crate::plan::footprint::Swath;
 use crate::plan::{export, plan_with_stop, ObjectiveKind, PlanFile, PlanRequest, Strategy};
 
+/// `bathyplan plan`'s arguments.
 #[derive(Debug, clap::Args)]
 pub struct Args {
     /// Map CSV (`x,y,depth,variance`) from `bathyplan map`.
@@ -112,6 +113,7 @@ pub fn overrides(
     Ok(p)
 }
 
+/// Run `bathyplan plan`.
 pub fn run(args: Args, cfg: &Config) -> anyhow::Result<()> {
     let pc = overrides(
         cfg,

@@ -14,6 +14,7 @@ use crate::stream::{Decoder, DropCounts};
 
 pub use crate::formats::{DvlFormat, SonarFormat};
 
+/// `bathyplan recon`'s arguments.
 #[derive(Debug, clap::Args)]
 pub struct Args {
     /// Sidescan log.
@@ -109,6 +110,7 @@ fn report_input(
     }
 }
 
+/// Run `bathyplan recon`.
 pub fn run(args: Args, cfg: &Config) -> anyhow::Result<()> {
     let rc = &cfg.recon_resolved();
     let fmt = sonar_format_of(&args.sonar, args.sonar_format)?;

@@ -7,6 +7,7 @@ use std::path::PathBuf;
 use crate::cli::Failed;
 use crate::config::Config;
 
+/// `bathyplan replay`'s arguments.
 #[derive(Debug, clap::Args)]
 #[command(group(clap::ArgGroup::new("source").required(true).args(["state", "record"])))]
 pub struct Args {
@@ -24,6 +25,7 @@ pub struct Args {
     pub out: PathBuf,
 }
 
+/// `--speed`: a factor of real time, or `None` for `max` (as fast as possible).
 #[derive(Debug, Clone, Copy)]
 pub struct Speed(Option<f64>);
 

@@ -8,6 +8,7 @@ use crate::config::Config;
 use crate::daemon::{prepare, RunOptions};
 use crate::geo::LatLon;
 
+/// `bathyplan run`'s arguments.
 #[derive(Debug, clap::Args)]
 pub struct Args {
     /// Ports file (keys `sonar`, `dvl`, `autopilot`: device paths), as `bathyplan sim
@@ -26,6 +27,7 @@ pub struct Args {
     pub exit_when_done: bool,
 }
 
+/// Run `bathyplan run` (the daemon) until the mission ends or it is stopped.
 pub fn run(args: Args, cfg: &Config) -> anyhow::Result<()> {
     let opts = RunOptions {
         ports: args.ports,

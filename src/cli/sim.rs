@@ -13,6 +13,7 @@ use crate::sim::scenario::DvlFormat;
 use crate::sim::truth::TruthWriter;
 use crate::sim::{self, Scenario};
 
+/// `bathyplan sim`'s arguments.
 #[derive(Debug, clap::Args)]
 pub struct Args {
     /// Scenario file (TOML; see config/scenarios/paper-site.toml for every key).
@@ -77,6 +78,7 @@ fn scenario(args: &Args) -> anyhow::Result<Scenario> {
     Ok(s)
 }
 
+/// Run `bathyplan sim`.
 pub fn run(args: Args, _cfg: &Config) -> anyhow::Result<()> {
     let s = scenario(&args)?;
     let bed = s.load_lakebed()?;

@@ -20,6 +20,7 @@ use crate::link::transport::{Address, LinkIo, LinkOptions};
 use crate::link::upload::{Outcome, UploadError};
 use crate::plan::PlanFile;
 
+/// `bathyplan upload`'s arguments.
 #[derive(Debug, clap::Args)]
 #[command(group(clap::ArgGroup::new("vertical").args(["depth", "altitude"])))]
 pub struct Args {
@@ -71,6 +72,7 @@ fn failed(code: u8, msg: impl std::fmt::Display) -> anyhow::Error {
     .into()
 }
 
+/// Run `bathyplan upload`.
 pub fn run(args: Args, cfg: &Config) -> anyhow::Result<()> {
     let link = &cfg.link;
     let addr = link_address(args.link.as_deref(), link)?;

@@ -17,8 +17,11 @@ use crate::plan::{plan, Dive, PlanConfig, PlanRequest, Strategy};
 /// One arm of the comparison: its dives in flight order and the map's figures after each.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Arm {
+    /// Arm name (`mission`, `lawnmower`, `overlap`).
     pub name: String,
+    /// Its dives in flight order.
     pub flown: Vec<Dive>,
+    /// The map's figures after each dive.
     pub dives: Vec<DiveMetrics>,
 }
 

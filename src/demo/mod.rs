@@ -44,10 +44,18 @@ impl BedSource {
 /// Why the demo cannot start: each message names the flag, file or key.
 #[derive(Debug, thiserror::Error)]
 pub enum DemoError {
+    /// The `--lakebed` cannot be used.
     #[error("--lakebed {path}: {msg}")]
-    Lakebed { path: String, msg: String },
+    Lakebed {
+        /// The `--lakebed` argument.
+        path: String,
+        /// Why not.
+        msg: String,
+    },
+    /// A budget below two dives.
     #[error("--budget {0}: need at least 2 dives (an initial survey and one planned dive)")]
     Budget(usize),
+    /// The demo's configuration failed validation.
     #[error("demo configuration: {0}")]
     Config(String),
 }
@@ -55,16 +63,20 @@ pub enum DemoError {
 /// What was asked on the command line.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Request {
+    /// The lakebed to survey.
     pub bed: BedSource,
     /// `None`: the configuration's `policy.kind`.
     pub policy: Option<PolicyKind>,
+    /// Seed of the simulator and the comparison.
     pub seed: u64,
+    /// Dives in all, initial survey included.
     pub budget: usize,
 }
 
 /// Everything the two programs and the comparison share, checked before anything runs.
 #[derive(Debug, Clone)]
 pub struct Setup {
+    /// The lakebed, its name and its grid.
     pub site: Site,
     /// The daemon's configuration: the site's bounds, the budget, the policy, the demo's
     /// dive length and swath.
@@ -73,7 +85,9 @@ pub struct Setup {
     pub scenario: Scenario,
     /// The experiment geometry the comparison flies (dive length, swath).
     pub settings: Settings,
+    /// Seed of the simulator and the comparison.
     pub seed: u64,
+    /// Dives in all, initial survey included.
     pub budget: usize,
 }
 

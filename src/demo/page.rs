@@ -12,26 +12,34 @@ use super::compare::Arm;
 /// A file of the report, to be written under the output directory.
 #[derive(Debug, Clone, PartialEq)]
 pub struct OutFile {
+    /// File name under the output directory.
     pub name: String,
+    /// Its content.
     pub bytes: Vec<u8>,
 }
 
 /// What the page shows besides the figures.
 #[derive(Debug, Clone)]
 pub struct PageInput<'a> {
+    /// The lakebed's name.
     pub lakebed: &'a str,
+    /// The demo's seed.
     pub seed: u64,
+    /// Ground range `[min, max]` the sidescan sees on each side, m.
     pub swath: [f64; 2],
+    /// Dive length, m.
     pub dive_length: f64,
     /// The true depth at the map's cells, NaN off the bed.
     pub truth: &'a [f64],
     /// The daemon's final map and the dives it flew.
     pub map: &'a GridMap,
+    /// The dives the daemon flew, in order.
     pub flown: &'a [Dive],
     /// The comparison arms, the mission's first.
     pub arms: &'a [Arm],
     /// The comparison model's hyperparameters.
     pub model: &'a str,
+    /// The summary lines, shown as paragraphs.
     pub summary: &'a [String],
 }
 

@@ -7,10 +7,15 @@ use crate::experiment::DiveMetrics;
 /// What the summary reports.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Summary {
+    /// How the mission ended (`mission.json`'s `status`).
     pub status: String,
+    /// The adaptivity policy's name.
     pub policy: String,
+    /// Dives in all, initial survey included.
     pub budget: usize,
+    /// Dives of the initial survey.
     pub initial: usize,
+    /// Dives flown.
     pub flown: usize,
     /// The daemon's final map against the true bed, m.
     pub rmse: f64,
@@ -20,7 +25,9 @@ pub struct Summary {
     pub total_variance: f64,
     /// The mission's dives re-flown under the comparison model.
     pub mission: Option<DiveMetrics>,
+    /// The lawnmower arm's figures at the mission's dive count (its last at or before it).
     pub lawnmower: Option<DiveMetrics>,
+    /// The overlap arm's figures at the mission's dive count (its last at or before it).
     pub overlap: Option<DiveMetrics>,
     /// Whole demo and the mission alone, wall seconds.
     pub wall_s: f64,
