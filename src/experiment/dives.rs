@@ -43,6 +43,7 @@ pub fn initial_dives(area: &Area, length: f64, n: usize) -> Vec<Dive> {
 /// The strategies of `dives`, as named in `metrics.json`.
 pub const STRATEGIES: [&str; 4] = ["variance", "overlap", "lawnmower", "exhaustive"];
 
+/// Run the §4.2 experiment on `site`: the initial dives, then each of [`STRATEGIES`] dive by dive.
 pub fn run(site: &Site, cfg: &Config, settings: &Settings) -> Result<Outcome, ExperimentError> {
     let grid = site.grid;
     let truth = site.truth();

@@ -38,12 +38,16 @@ pub fn step_err(
 /// A map being flown: the GP map, the dives so far and the metrics after each.
 #[derive(Debug, Clone)]
 pub struct Flight {
+    /// The GP map of the dives so far.
     pub map: DepthMap,
+    /// Dives flown, in order.
     pub flown: Vec<Dive>,
+    /// The map's figures after each dive.
     pub series: Vec<DiveMetrics>,
 }
 
 impl Flight {
+    /// A flight on `map` with nothing flown yet.
     pub fn new(map: DepthMap) -> Self {
         Flight {
             map,

@@ -8,6 +8,7 @@ use super::DepthSource;
 /// The map after dive `n` (1-based, counting every dive of the run).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct DiveMetrics {
+    /// Dives flown so far, 1-based.
     pub n: usize,
     /// ∑ latent variance × cell area over the grid, m⁴.
     pub total_variance: f64,
@@ -18,9 +19,13 @@ pub struct DiveMetrics {
 /// One run: a seed, a strategy and a depth source.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct Run {
+    /// The seed.
     pub seed: u64,
+    /// Strategy name (see `STRATEGIES` in `dives`, or the re-planning policy's name).
     pub strategy: String,
+    /// Sonar or oracle depths.
     pub depth_source: DepthSource,
+    /// The map's figures after each dive.
     pub dives: Vec<DiveMetrics>,
 }
 
@@ -29,6 +34,7 @@ pub struct Run {
 pub struct AblationRun {
     /// What was changed: `augmented`, `objective=exact`, `alpha=A`.
     pub variant: String,
+    /// The run, its fields flattened into the ablation's JSON object.
     #[serde(flatten)]
     pub run: Run,
 }
@@ -36,8 +42,11 @@ pub struct AblationRun {
 /// The whole `metrics.json`.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct Metrics {
+    /// `dives` or `replan`.
     pub experiment: &'static str,
+    /// The lakebed's name.
     pub lakebed: String,
+    /// Every strategy's run, per seed and depth source.
     pub runs: Vec<Run>,
     /// Ablations (only `dives`); separate from `runs` so `runs` holds the strategies alone.
     #[serde(skip_serializing_if = "Vec::is_empty")]

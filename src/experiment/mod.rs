@@ -41,6 +41,7 @@ pub enum DepthSource {
 }
 
 impl DepthSource {
+    /// The name in `metrics.json` and on the command line.
     pub fn name(self) -> &'static str {
         match self {
             DepthSource::Sonar => "sonar",
@@ -71,6 +72,7 @@ pub enum Kind {
 }
 
 impl Kind {
+    /// The name in `metrics.json` and on the command line.
     pub fn name(self) -> &'static str {
         match self {
             Kind::Dives => "dives",
@@ -177,7 +179,9 @@ impl Settings {
 pub struct Site {
     /// Name for the report: a built-in bed's name or the file name.
     pub name: String,
+    /// The true bed.
     pub bed: Lakebed,
+    /// The grid the maps and metrics use.
     pub grid: Grid,
 }
 
@@ -223,15 +227,22 @@ impl Site {
 /// Failures of an experiment, with what was being done.
 #[derive(Debug, thiserror::Error)]
 pub enum ExperimentError {
+    /// The experiment settings are invalid.
     #[error("experiment settings: {0}")]
     Settings(String),
+    /// The configuration is invalid for the experiment.
     #[error("config: {0}")]
     Config(String),
+    /// A step of one run failed.
     #[error("seed {seed}, {source_name} arm: {what}: {msg}")]
     Step {
+        /// The run's seed.
         seed: u64,
+        /// The arm's depth source (`sonar`, `oracle`).
         source_name: &'static str,
+        /// The step that failed.
         what: String,
+        /// Its error.
         msg: String,
     },
 }
@@ -239,8 +250,11 @@ pub enum ExperimentError {
 /// The final state of one run, for the figures.
 #[derive(Debug, Clone)]
 pub struct FinalRun {
+    /// The run's seed.
     pub seed: u64,
+    /// Strategy or policy name, as in [`Run::strategy`].
     pub strategy: String,
+    /// Sonar or oracle depths.
     pub depth_source: DepthSource,
     /// Dives in the order flown.
     pub flown: Vec<Dive>,
@@ -252,7 +266,9 @@ pub struct FinalRun {
 /// report.
 #[derive(Debug, Clone)]
 pub struct Outcome {
+    /// The figures of every run (`metrics.json`).
     pub metrics: Metrics,
+    /// The final state of every run, for the figures.
     pub finals: Vec<FinalRun>,
     /// Lines of facts for the report (hyperparameters learned, re-plans made, points).
     pub notes: Vec<String>,

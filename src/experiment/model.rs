@@ -10,7 +10,9 @@ use crate::points::DepthPoint;
 /// Hyperparameters of the plain map and, when asked, of the augmented one.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Model {
+    /// Hyperparameters of the plain map.
     pub plain: Hyper,
+    /// Hyperparameters of the augmented map, when asked for.
     pub augmented: Option<Hyper>,
 }
 

@@ -21,13 +21,18 @@ use crate::sonar::ReconConfig;
 /// How the oracle samples.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct OracleModel {
+    /// Ground range `[min, max]` sounded on each side, m.
     pub swath: [f64; 2],
+    /// Sounding spacing along and across the dive, m.
     pub spacing: f64,
+    /// Noise standard deviation at zero range, m (`[recon] anchor_std`).
     pub anchor_std: f64,
+    /// Noise standard deviation growth per metre of ground range (`[recon] noise_growth`).
     pub noise_growth: f64,
 }
 
 impl OracleModel {
+    /// The oracle for `swath` and `spacing`, its noise terms from `rc`.
     pub fn new(swath: [f64; 2], spacing: f64, rc: &ReconConfig) -> Self {
         OracleModel {
             swath,

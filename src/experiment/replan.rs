@@ -78,6 +78,7 @@ impl Policy {
         }
     }
 
+    /// Name of the policy's runs (`replan-K`, `selective`).
     pub fn name(self) -> String {
         match self {
             Policy::Cycles(k) => format!("replan-{k}"),
@@ -167,6 +168,7 @@ fn fly_policy(
     Ok((f, replans))
 }
 
+/// Run the §4.3 re-planning experiment on `site`, per seed and policy.
 pub fn run(site: &Site, cfg: &Config, settings: &Settings) -> Result<Outcome, ExperimentError> {
     let sq = square(&site.grid);
     let sq_site = Site {

@@ -19,13 +19,17 @@ use crate::stream::{Decoder, DropCounts};
 /// What one dive's recording and reconstruction saw.
 #[derive(Debug, Clone, Default, PartialEq)]
 pub struct DiveStats {
+    /// Sonar pings decoded.
     pub pings: usize,
+    /// DVL records decoded.
     pub dvl_records: usize,
+    /// Depth points reconstructed.
     pub points: usize,
     pub(crate) sonar_drops: u64,
     pub(crate) dvl_drops: u64,
     /// Simulated seconds flown.
     pub duration: f64,
+    /// Whether the simulated vehicle finished the dive.
     pub completed: bool,
 }
 

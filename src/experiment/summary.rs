@@ -11,7 +11,9 @@ use super::{DepthSource, Kind, Outcome, Settings, Site};
 /// A named output file.
 #[derive(Debug, Clone, PartialEq)]
 pub struct OutFile {
+    /// File name under the output directory.
     pub name: String,
+    /// Its content.
     pub bytes: Vec<u8>,
 }
 

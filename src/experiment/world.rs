@@ -20,7 +20,9 @@ const SONAR_RANGES: [u8; 5] = [15, 30, 60, 90, 120];
 /// One seed's world.
 #[derive(Debug)]
 pub struct World<'a> {
+    /// The site flown.
     pub site: &'a Site,
+    /// The seed of the simulator and the oracle.
     pub seed: u64,
     scenario: Scenario,
     recon: ReconConfig,
@@ -31,6 +33,7 @@ pub struct World<'a> {
 }
 
 impl<'a> World<'a> {
+    /// One seed's world on `site`: the simulator scenario and reconstruction settings from `cfg` and `settings`.
     pub fn new(site: &'a Site, cfg: &Config, settings: &Settings, seed: u64) -> Self {
         let mut scenario = Scenario {
             seed,

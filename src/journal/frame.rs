@@ -23,7 +23,9 @@ pub const MAX_BODY: usize = 16 << 20;
 /// Which record stream a frame belongs to.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Lane {
+    /// Port bytes.
     Bytes,
+    /// Daemon events.
     Events,
 }
 
@@ -72,7 +74,10 @@ pub fn encode(seq: u64, rec: &Record, out: &mut Vec<u8>) -> Option<usize> {
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Bad {
     /// The buffer ends inside the frame (a torn write, or more to read).
-    Short { need: usize },
+    Short {
+        /// Bytes the buffer must hold: the head, or the whole frame once its length is known.
+        need: usize,
+    },
     /// Length out of range, CRC mismatch or a body that does not parse.
     Corrupt,
 }

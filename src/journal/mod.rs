@@ -87,8 +87,11 @@ pub use writer::{Journal, JournalHandle};
 #[serde(rename_all = "lowercase")]
 #[repr(u8)]
 pub enum Port {
+    /// The sidescan port.
     Sonar = 0,
+    /// The DVL port.
     Dvl = 1,
+    /// The autopilot (MAVLink) port.
     Autopilot = 2,
 }
 
@@ -107,7 +110,9 @@ impl Port {
 /// of `CLOCK_MONOTONIC`, which does not jump when GPS or NTP sets the wall clock).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
 pub struct Stamp {
+    /// Wall clock, µs since the Unix epoch.
     pub wall_us: u64,
+    /// Monotonic clock, µs of `CLOCK_MONOTONIC`.
     pub mono_us: u64,
 }
 
@@ -133,9 +138,13 @@ impl Stamp {
 /// Bytes as read from a port, before decoding.
 #[derive(Debug, Clone, PartialEq, Eq)]
 pub struct BytesRecord {
+    /// The port read.
     pub port: Port,
+    /// Wall clock at the read, µs since the Unix epoch.
     pub wall_us: u64,
+    /// Monotonic clock at the read, µs.
     pub mono_us: u64,
+    /// The bytes read.
     pub bytes: Vec<u8>,
 }
 
@@ -143,16 +152,22 @@ pub struct BytesRecord {
 /// "snapshot", …), `json` is its payload as the daemon serialised it.
 #[derive(Debug, Clone, PartialEq, Eq)]
 pub struct EventRecord {
+    /// Event kind (`start`, `snapshot`, …).
     pub kind: String,
+    /// Wall clock, µs since the Unix epoch.
     pub wall_us: u64,
+    /// Monotonic clock, µs.
     pub mono_us: u64,
+    /// Payload JSON.
     pub json: String,
 }
 
 /// One journal record.
 #[derive(Debug, Clone, PartialEq, Eq)]
 pub enum Record {
+    /// Port bytes.
     Bytes(BytesRecord),
+    /// A daemon event.
     Event(EventRecord),
 }
 
@@ -185,20 +200,24 @@ pub enum JournalState {
 /// The journal's figures, for `status.json`.
 #[derive(Debug, Clone, Default, PartialEq, Serialize)]
 pub struct JournalStats {
+    /// Journaling, full, failed or disabled.
     pub state: JournalState,
     /// Records written this run (port bytes, events).
     pub records: u64,
+    /// Event records written this run.
     pub events: u64,
     /// Payload bytes written this run.
     pub bytes: u64,
     /// Size of all segment files (both lanes), bytes, and their count.
     pub bytes_on_disk: u64,
+    /// Segment files, both lanes.
     pub segments: u64,
     /// Group commits done and the wall time of the last one (µs since the epoch).
     pub commits: u64,
     pub(crate) last_commit_wall_us: Option<u64>,
     /// Records not journaled (queue full, cap, disk full, write error) and their payload bytes.
     pub dropped_records: u64,
+    /// Payload bytes of the records not journaled.
     pub dropped_bytes: u64,
     /// Why the state is not `ok`.
     pub last_error: Option<String>,
@@ -209,6 +228,7 @@ pub struct JournalStats {
 pub struct RecoveryReport {
     /// Records kept, port bytes and events.
     pub records: u64,
+    /// Event records kept.
     pub events: u64,
     /// Bytes cut from the torn or corrupt tails of the last segments.
     pub lost_bytes: u64,
@@ -216,6 +236,7 @@ pub struct RecoveryReport {
     pub damaged_bytes: u64,
     /// Segment files and their total size.
     pub segments: u64,
+    /// Total size of the segment files, bytes.
     pub bytes_on_disk: u64,
     /// The sequence number the next record gets.
     pub next_seq: u64,
@@ -226,22 +247,34 @@ pub struct RecoveryReport {
 /// Errors of the journal; each names the path where there is one.
 #[derive(Debug, thiserror::Error)]
 pub enum JournalError {
+    /// A journal file could not be opened, read or written.
     #[error("journal {path}: {cause}")]
     Io {
+        /// The file or directory.
         path: PathBuf,
         // The message says the cause; not also a `source()`, or `{:#}` prints it twice.
+        /// The I/O error.
         cause: std::io::Error,
     },
+    /// Another process holds the journal's lock.
     #[error("journal {path}: in use by another process (lock held)")]
-    Locked { path: PathBuf },
+    Locked {
+        /// The lock file (`LOCK` in the journal directory).
+        path: PathBuf,
+    },
     #[error(
         "journal incomplete (state {state:?}, {dropped_records} records not journaled): {detail}"
     )]
+    /// Records were dropped since the journal was opened.
     Incomplete {
+        /// The journal's state.
         state: JournalState,
+        /// Records not journaled.
         dropped_records: u64,
+        /// The last error, or `records dropped`.
         detail: String,
     },
+    /// The writer thread has stopped.
     #[error("journal writer thread is gone")]
     WriterGone,
 }

@@ -59,7 +59,10 @@ pub fn list(dir: &Path, lane: Lane) -> std::io::Result<Vec<(u64, PathBuf)>> {
 #[derive(Debug)]
 pub enum Stop {
     /// Damage from this offset to the end of the file (torn or corrupt frame, bad magic).
-    Damage { at: u64 },
+    Damage {
+        /// Byte offset in the file where the damage starts.
+        at: u64,
+    },
     /// The file could not be read.
     Io(std::io::Error),
 }
@@ -77,6 +80,7 @@ pub struct SegmentReader {
 }
 
 impl SegmentReader {
+    /// Open a segment of `lane` for reading from its start.
     pub fn open(path: &Path, lane: Lane) -> std::io::Result<SegmentReader> {
         let file = File::open(path)?;
         let len = file.metadata()?.len();
@@ -157,6 +161,7 @@ impl SegmentReader {
 /// What a scan of one segment found.
 #[derive(Debug, Clone, Copy, Default)]
 pub struct Scan {
+    /// Good records read.
     pub records: u64,
     pub(crate) last_seq: Option<u64>,
     /// End of the last good frame (0 when even the magic is bad).
@@ -209,6 +214,7 @@ pub struct LaneWriter {
     pending_records: u64,
     /// Records and bytes that were queued but could not be written (I/O error, disk full).
     pub lost_records: u64,
+    /// Payload bytes of `lost_records`.
     pub lost_bytes: u64,
 }
 
@@ -265,6 +271,7 @@ impl LaneWriter {
         self.sealed + self.written + self.pending.len() as u64
     }
 
+    /// Segment files of this lane.
     pub fn segments(&self) -> u64 {
         self.segments
     }
