@@ -11,6 +11,7 @@ use crate::points::DepthPoint;
 /// Running sums of the points in one bin.
 #[derive(Debug, Clone, Copy, Default, PartialEq)]
 pub struct Bin {
+    /// Points in the bin.
     pub count: u32,
     /// Points without their own noise variance (they use the model's σn²).
     pub model_noise_count: u32,
@@ -35,6 +36,7 @@ pub struct Bin {
 }
 
 impl Bin {
+    /// Add a point's position, depth and noise to the sums.
     pub fn add(&mut self, p: &DepthPoint) {
         self.count += 1;
         match p.noise_var {
@@ -93,11 +95,13 @@ impl Bin {
         )
     }
 
+    /// Mean position of the bin's points, m (NaN when empty).
     pub fn centroid(&self) -> (f64, f64) {
         let c = self.count as f64;
         (self.sum_x / c, self.sum_y / c)
     }
 
+    /// Mean depth of the bin's points, m (NaN when empty).
     pub fn mean_depth(&self) -> f64 {
         self.sum_depth / self.count as f64
     }
@@ -134,6 +138,7 @@ pub struct Bins {
 }
 
 impl Bins {
+    /// Empty bins of side `size` metres; panics unless `size` is positive and finite.
     pub fn new(size: f64) -> Self {
         assert!(size > 0.0 && size.is_finite(), "bin size must be positive");
         Bins {
@@ -145,6 +150,7 @@ impl Bins {
         }
     }
 
+    /// Bin side, m.
     pub fn size(&self) -> f64 {
         self.size
     }
@@ -154,6 +160,7 @@ impl Bins {
         self.bins.len()
     }
 
+    /// Whether no bin holds a point.
     pub fn is_empty(&self) -> bool {
         self.bins.is_empty()
     }
@@ -209,6 +216,7 @@ impl Bins {
         c
     }
 
+    /// The occupied bins, in key order.
     pub fn iter(&self) -> impl Iterator<Item = &Bin> {
         self.bins.values()
     }

@@ -72,9 +72,11 @@ pub struct MapConfig {
     pub seed: u64,
     /// Bounds on length scales, metres.
     pub length_scale_min: f64,
+    /// Upper bound on length scales, metres.
     pub length_scale_max: f64,
     /// Bounds on the noise standard deviation, metres.
     pub noise_std_min: f64,
+    /// Upper bound on the noise standard deviation, metres.
     pub noise_std_max: f64,
     /// With augmented inputs, the x/y length scales may grow to at most this many times the
     /// plain model's, so the map stays a spatial model.

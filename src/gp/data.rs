@@ -11,21 +11,28 @@ pub type Input = [f64; 3];
 /// `v`. Keeping the `σn²` part separate lets learning differentiate through it.
 #[derive(Debug, Clone, Default, PartialEq)]
 pub struct TrainingSet {
+    /// GP inputs, one per observation.
     pub inputs: Vec<Input>,
+    /// Observed depths, m.
     pub depths: Vec<f64>,
+    /// Per observation: the multiple of σn² in its noise variance.
     pub noise_scale: Vec<f64>,
+    /// Per observation: the fixed part of its noise variance, m².
     pub noise_fixed: Vec<f64>,
 }
 
 impl TrainingSet {
+    /// Number of observations.
     pub fn len(&self) -> usize {
         self.depths.len()
     }
 
+    /// Whether there is no observation.
     pub fn is_empty(&self) -> bool {
         self.depths.is_empty()
     }
 
+    /// Append one observation (noise variance `σn² · noise_scale + noise_fixed`).
     pub fn push(&mut self, input: Input, depth: f64, noise_scale: f64, noise_fixed: f64) {
         self.inputs.push(input);
         self.depths.push(depth);

@@ -200,10 +200,12 @@ impl ExactGp {
         })
     }
 
+    /// The hyperparameters the GP was fitted with.
     pub fn hyper(&self) -> &Hyper {
         &self.hyper
     }
 
+    /// The constant prior mean, m.
     pub fn prior_mean(&self) -> f64 {
         self.prior_mean
     }

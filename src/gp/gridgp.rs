@@ -40,27 +40,37 @@ pub const MAX_NODES: usize = 4_000_000;
 /// A regular grid of nodes: node `(i, j)` at `(x0 + i·hx, y0 + j·hy)`.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct NodeGrid {
+    /// x of node column 0, m.
     pub x0: f64,
+    /// y of node row 0, m.
     pub y0: f64,
+    /// Node spacing along x, m.
     pub hx: f64,
+    /// Node spacing along y, m.
     pub hy: f64,
+    /// Node columns.
     pub nx: usize,
+    /// Node rows.
     pub ny: usize,
 }
 
 impl NodeGrid {
+    /// Number of nodes, `nx × ny`.
     pub fn len(&self) -> usize {
         self.nx * self.ny
     }
 
+    /// Whether there is no node.
     pub fn is_empty(&self) -> bool {
         self.len() == 0
     }
 
+    /// x of node column `i`, m.
     pub fn x(&self, i: usize) -> f64 {
         self.x0 + i as f64 * self.hx
     }
 
+    /// y of node row `j`, m.
     pub fn y(&self, j: usize) -> f64 {
         self.y0 + j as f64 * self.hy
     }
@@ -109,17 +119,23 @@ fn axis_range(origin: f64, h: f64, n: usize, v: f64, r: f64) -> (usize, usize) {
 /// A rectangle of nodes `[i0, i1) × [j0, j1)`.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub struct Window {
+    /// First node column.
     pub i0: usize,
+    /// One past the last node column.
     pub i1: usize,
+    /// First node row.
     pub j0: usize,
+    /// One past the last node row.
     pub j1: usize,
 }
 
 impl Window {
+    /// Number of nodes in the window.
     pub fn len(&self) -> usize {
         (self.i1 - self.i0) * (self.j1 - self.j0)
     }
 
+    /// Whether the window holds no node.
     pub fn is_empty(&self) -> bool {
         self.len() == 0
     }
@@ -221,6 +237,7 @@ impl GridGp {
         })
     }
 
+    /// The inducing nodes.
     pub fn nodes(&self) -> &NodeGrid {
         &self.nodes
     }

@@ -25,6 +25,7 @@ pub struct Hyper {
 }
 
 impl Hyper {
+    /// Hyperparameters with no known log marginal likelihood.
     pub fn new(signal_std: f64, noise_std: f64, length_scales: Vec<f64>) -> Self {
         Hyper {
             signal_std,

@@ -12,6 +12,7 @@ pub struct SeArd {
 }
 
 impl SeArd {
+    /// The kernel of `h` (σf² and one inverse length scale per length scale).
     pub fn new(h: &Hyper) -> Self {
         SeArd {
             signal_var: h.signal_std * h.signal_std,
@@ -19,6 +20,7 @@ impl SeArd {
         }
     }
 
+    /// Input dimensions the kernel uses (2 or 3).
     pub fn dim(&self) -> usize {
         self.inv_ls.len()
     }
@@ -34,6 +36,7 @@ impl SeArd {
         s
     }
 
+    /// `k(a, b)`, m².
     #[inline]
     pub fn k(&self, a: &Input, b: &Input) -> f64 {
         self.signal_var * (-0.5 * self.scaled_sq_dist(a, b)).exp()

@@ -25,10 +25,15 @@ pub const BLOCK: usize = 200;
 /// Bounds and budget of one learning run.
 #[derive(Debug, Clone, PartialEq)]
 pub struct LearnOptions {
+    /// Most points looked at (a seeded subsample).
     pub learn_points: usize,
+    /// Random restarts of the optimiser besides the data-driven start.
     pub restarts: usize,
+    /// Seed of the subsample and the restarts.
     pub seed: u64,
+    /// Bounds on σf, m.
     pub signal_std: (f64, f64),
+    /// Bounds on σn, m.
     pub noise_std: (f64, f64),
     /// Bounds per length scale (2 or 3 entries: the model's input dimension).
     pub length_scales: Vec<(f64, f64)>,
@@ -417,6 +422,7 @@ pub type History = Vec<(Vec<f64>, Vec<f64>, f64)>;
 /// A function to minimise, evaluated in two stages so that line-search trials that are
 /// rejected cost only the value: `value` keeps what `gradient` needs.
 pub trait Problem {
+    /// What an evaluation keeps for the gradient.
     type Fit;
     /// Value at `x` (`None`: cannot evaluate there).
     fn value(&self, x: &[f64]) -> Option<(f64, Self::Fit)>;
@@ -426,7 +432,9 @@ pub trait Problem {
 
 /// Result of [`lbfgs`].
 pub struct Minimum {
+    /// Value at the best point.
     pub value: f64,
+    /// The best point.
     pub x: Vec<f64>,
     /// Curvature pairs at the end (to warm-start a related problem).
     pub history: History,

@@ -25,12 +25,16 @@ pub const WIDEN: f64 = 2.0;
 /// `mean = prior_mean · w + a`, with `a = k*ᵀ K⁻¹ y` and `w = 1 − k*ᵀ K⁻¹ 1`.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct CellPrediction {
+    /// `k*ᵀ K⁻¹ y`, m.
     pub a: f64,
+    /// `1 − k*ᵀ K⁻¹ 1`: the prior mean's weight.
     pub w: f64,
+    /// Latent variance, m².
     pub variance: f64,
 }
 
 impl CellPrediction {
+    /// The predicted mean depth under `prior_mean`, m.
     pub fn mean(&self, prior_mean: f64) -> f64 {
         prior_mean * self.w + self.a
     }
@@ -89,6 +93,7 @@ impl LocalGp {
         self
     }
 
+    /// The observations.
     pub fn data(&self) -> &TrainingSet {
         &self.data
     }

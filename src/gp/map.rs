@@ -221,10 +221,12 @@ impl DepthMap {
         self.inducing.is_some()
     }
 
+    /// The map's grid.
     pub fn grid(&self) -> &Grid {
         &self.grid
     }
 
+    /// The hyperparameters the map uses.
     pub fn hyper(&self) -> &Hyper {
         &self.hyper
     }

@@ -30,12 +30,16 @@ pub use map::{DepthMap, RefreshStats};
 /// Failures of the numerical core (never bad file input: that is [`crate::error::InputError`]).
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum GpError {
+    /// No observation to fit.
     #[error("no training data")]
     NoData,
+    /// Invalid hyperparameters or inputs.
     #[error("{0}")]
     Invalid(String),
+    /// Cholesky failed even with this much jitter.
     #[error("kernel matrix is not positive definite even with jitter {0:e}")]
     NotPositiveDefinite(f64),
+    /// A non-finite value appeared in the named quantity.
     #[error("non-finite value in {0}")]
     NonFinite(&'static str),
 }

@@ -51,8 +51,11 @@ pub enum Functional {
 /// variance `spread` (m², per axis; zero for a point).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct SummaryObs {
+    /// Centre, m.
     pub centre: [f64; 2],
+    /// Spread: variance of the points' positions per axis, m² (zero for a point).
     pub spread: [f64; 2],
+    /// Which functional of the surface it sees.
     pub functional: Functional,
 }
 
@@ -60,19 +63,25 @@ pub struct SummaryObs {
 /// one entry `(i, j, scale of σn², fixed)` per non-zero element (both triangles).
 #[derive(Debug, Clone, Default, PartialEq)]
 pub struct Summaries {
+    /// The observations.
     pub obs: Vec<SummaryObs>,
+    /// Their values: depths (m) or slopes (m per m).
     pub values: Vec<f64>,
+    /// Noise covariance entries `(i, j, scale of σn², fixed m²)`, both triangles.
     pub noise: Vec<(usize, usize, f64, f64)>,
     /// Mean of all the points' depths (the constant prior mean).
     pub mean_depth: f64,
+    /// Points summarised.
     pub points: usize,
 }
 
 impl Summaries {
+    /// Number of observations.
     pub fn len(&self) -> usize {
         self.obs.len()
     }
 
+    /// Whether there is no observation.
     pub fn is_empty(&self) -> bool {
         self.obs.is_empty()
     }

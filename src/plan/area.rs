@@ -5,6 +5,7 @@ use crate::grid::Grid;
 
 use super::transect::Transect;
 
+/// A polygon: its vertices in the local frame (x east, y north, m).
 pub type Polygon = Vec<[f64; 2]>;
 
 /// Shoelace area, positive for counter-clockwise vertex order.

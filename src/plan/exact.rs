@@ -61,6 +61,7 @@ pub struct ExactModel<'a> {
 }
 
 impl<'a> ExactModel<'a> {
+    /// The exact objective on `map` with `cfg`'s swath and model settings.
     pub fn new(map: &'a GridMap, cfg: &PlanConfig) -> Self {
         ExactModel {
             map,
@@ -163,13 +164,18 @@ impl Gains for ExactGains<'_, '_> {
 /// posterior variance they leave. A GP failure makes every move look useless (never taken)
 /// and is kept in `error`.
 pub struct ExactState<'m, 'a> {
+    /// The model the variances come from.
     pub model: &'m ExactModel<'a>,
+    /// The chosen dives.
     pub dives: Vec<Transect>,
+    /// ∑ posterior variance × cell area after `dives`, m⁴.
     pub after: f64,
+    /// The last GP failure, if any.
     pub error: Option<PlanError>,
 }
 
 impl<'m, 'a> ExactState<'m, 'a> {
+    /// The state after `dives`.
     pub fn new(model: &'m ExactModel<'a>, dives: Vec<Transect>) -> Result<Self, PlanError> {
         let after = model.variance_after(&dives)?;
         Ok(ExactState {

@@ -22,8 +22,11 @@ const FRAME_REL_ALT: u8 = 3;
 /// One mission waypoint: latitude, longitude (degrees), altitude (m, negative = depth).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Waypoint {
+    /// Latitude, degrees.
     pub lat: f64,
+    /// Longitude, degrees.
     pub lon: f64,
+    /// Altitude, m (negative = depth).
     pub alt: f64,
 }
 
@@ -100,13 +103,19 @@ pub fn qgc_plan(plan: &PlanFile, frame: &LocalFrame, depth: f64, speed: f64) -> 
 /// One row of a QGC WPL 110 file (frame and command as MAVLink numbers).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct WplRow {
+    /// Sequence number, from 0.
     pub seq: u32,
+    /// The current item (the first row).
     pub current: bool,
+    /// MAVLink frame number.
     pub frame: u32,
+    /// MAVLink command number.
     pub command: u32,
+    /// Command parameters 1–4.
     pub params: [f32; 4],
     /// Degrees.
     pub lat: f64,
+    /// Degrees.
     pub lon: f64,
     /// Metres in the row's frame (negative = depth in the relative-altitude frame).
     pub alt: f32,

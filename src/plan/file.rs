@@ -10,7 +10,9 @@ use crate::error::InputError;
 /// A dive: a straight transect flown from `start` to `end` (local metres, x east, y north).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct Dive {
+    /// Start point `[x, y]`, local m.
     pub start: [f64; 2],
+    /// End point `[x, y]`, local m.
     pub end: [f64; 2],
     /// `start` as `[lat, lon]` (WGS84 degrees), written when the plan has an origin.
     #[serde(default, skip_serializing_if = "Option::is_none")]
@@ -21,6 +23,7 @@ pub struct Dive {
 }
 
 impl Dive {
+    /// A dive from `start` to `end` with no WGS84 positions.
     pub fn new(start: [f64; 2], end: [f64; 2]) -> Self {
         Dive {
             start,
@@ -30,6 +33,7 @@ impl Dive {
         }
     }
 
+    /// Length, m.
     pub fn length(&self) -> f64 {
         (self.end[0] - self.start[0]).hypot(self.end[1] - self.start[1])
     }
@@ -38,6 +42,7 @@ impl Dive {
 /// A plan (or a candidate set, which needs only `dives`).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct PlanFile {
+    /// The dives, in flight order.
     pub dives: Vec<Dive>,
     /// ∑ variance × cell area over the map before the plan (m⁴), when known.
     #[serde(default, skip_serializing_if = "Option::is_none")]
@@ -54,6 +59,7 @@ pub struct PlanFile {
 }
 
 impl PlanFile {
+    /// A plan of `dives` with nothing else recorded.
     pub fn new(dives: Vec<Dive>) -> Self {
         PlanFile {
             dives,
@@ -84,6 +90,7 @@ impl PlanFile {
         Ok(plan)
     }
 
+    /// Write the plan JSON; errors name the file.
     pub fn write(&self, path: &Path) -> Result<(), InputError> {
         crate::jsonfile::write(path, self)
     }

@@ -13,7 +13,9 @@ use super::transect::Transect;
 /// Ground ranges the sidescan sees on each side of the track, metres.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Swath {
+    /// Nearest ground range seen, m (0 = from under the track).
     pub min: f64,
+    /// Farthest ground range seen, m.
     pub max: f64,
 }
 
@@ -59,6 +61,7 @@ fn intersect(a: (i64, i64), b: (i64, i64)) -> (i64, i64) {
 }
 
 impl Footprint {
+    /// The cells of `grid` that transect `t` views with `swath`.
     pub fn new(grid: &Grid, t: &Transect, swath: Swath) -> Self {
         let mut runs = Vec::new();
         let len = t.length();
@@ -122,10 +125,12 @@ impl Footprint {
         self.runs.iter().map(|r| r.1 as usize).sum()
     }
 
+    /// Whether no cell is viewed.
     pub fn is_empty(&self) -> bool {
         self.runs.is_empty()
     }
 
+    /// The viewed cells as runs `(first row-major index, count)`.
     pub fn runs(&self) -> &[(u32, u32)] {
         &self.runs
     }

@@ -10,13 +10,17 @@ use super::objective::DropOff;
 
 /// A set objective greedy can maximise: the gain of candidate `k` given what is committed.
 pub trait Gains {
+    /// Gain of adding candidate `k` to what is committed.
     fn gain(&mut self, k: usize) -> f64;
+    /// Commit candidate `k`.
     fn commit(&mut self, k: usize);
 }
 
 /// Drop-off objective over precomputed candidate footprints.
 pub struct DropOffGains<'a> {
+    /// The drop-off state, updated on commit.
     pub model: &'a mut DropOff,
+    /// Candidate `k`'s footprint at index `k`.
     pub footprints: &'a [Footprint],
 }
 

@@ -21,6 +21,7 @@ pub struct DropOff {
 }
 
 impl DropOff {
+    /// The state before any dive: `map`'s variance, no view yet; `alpha` is α of `exp(−n/α)`.
     pub fn new(map: &GridMap, swath: Swath, alpha: f64) -> Self {
         DropOff {
             v0: map.variance.clone(),
@@ -33,14 +34,17 @@ impl DropOff {
         }
     }
 
+    /// The map's grid.
     pub fn grid(&self) -> &crate::grid::Grid {
         &self.grid
     }
 
+    /// The swath footprints are taken with.
     pub fn swath(&self) -> Swath {
         self.swath
     }
 
+    /// The footprint of `t` on the grid.
     pub fn footprint(&self, t: &Transect) -> Footprint {
         Footprint::new(&self.grid, t, self.swath)
     }
@@ -59,6 +63,7 @@ impl DropOff {
         fp.sum(&self.cur) * (1.0 - self.decay[1]) * self.grid.cell_area()
     }
 
+    /// Count one more view of each cell of `fp`.
     pub fn add(&mut self, fp: &Footprint) {
         for k in fp.cells() {
             let n = self.counts[k].saturating_add(1);
@@ -67,6 +72,7 @@ impl DropOff {
         }
     }
 
+    /// Take back one view of each cell of `fp`.
     pub fn remove(&mut self, fp: &Footprint) {
         for k in fp.cells() {
             let n = self.counts[k].saturating_sub(1);

@@ -73,7 +73,9 @@ impl std::str::FromStr for ObjectiveKind {
 pub struct PlanRequest {
     /// Number of dives (the budget).
     pub dives: usize,
+    /// How the dives are chosen.
     pub strategy: Strategy,
+    /// The objective they are chosen for.
     pub objective: ObjectiveKind,
     /// A given candidate set (e.g. pre-run dives) instead of the lattice. Dives chosen from it
     /// are not refined, so they stay members of the set.
@@ -85,6 +87,7 @@ pub struct PlanRequest {
 }
 
 impl PlanRequest {
+    /// A request for `dives` dives: the variance strategy, the drop-off objective, lattice candidates, nothing flown yet.
     pub fn new(dives: usize) -> Self {
         PlanRequest {
             dives,
@@ -97,18 +100,25 @@ impl PlanRequest {
     }
 }
 
+/// Why a plan could not be made.
 #[derive(Debug, thiserror::Error, PartialEq)]
 pub enum PlanError {
+    /// A budget of zero dives.
     #[error("the budget is 0 dives: plan at least one")]
     ZeroBudget,
+    /// A budget above [`MAX_DIVES`].
     #[error("the budget is {0} dives: more than the {MAX_DIVES} one plan may hold")]
     BudgetTooLarge(usize),
+    /// Invalid `[plan]` settings.
     #[error("{0}")]
     Config(String),
+    /// No candidate dive fits the area.
     #[error("{0}")]
     NoCandidates(String),
+    /// The map cannot be planned on (no cells, a variance not finite and ≥ 0).
     #[error("map: {0}")]
     Map(String),
+    /// The exact objective's GP failed.
     #[error("exact objective: {0}")]
     Exact(String),
 }
@@ -116,7 +126,9 @@ pub enum PlanError {
 /// ∑ variance × cell area before and after a plan, under the drop-off model.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct Evaluation {
+    /// ∑ variance × cell area before the plan, m⁴.
     pub predicted_variance_before: f64,
+    /// ∑ predicted variance × cell area after it, m⁴.
     pub predicted_variance_after: f64,
 }
 

@@ -12,7 +12,9 @@ use super::transect::Transect;
 pub trait TransectModel {
     /// Increase in `J` from adding `t` to the current state.
     fn gain_of(&mut self, t: &Transect) -> f64;
+    /// Add `t` to the current state.
     fn add(&mut self, t: &Transect);
+    /// Remove `t` from the current state.
     fn remove(&mut self, t: &Transect);
 }
 
@@ -31,6 +33,7 @@ impl TransectModel for DropOff {
     }
 }
 
+/// Step sizes and limits of refinement.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct RefineParams {
     /// Shift ε, metres.
@@ -43,9 +46,12 @@ pub struct RefineParams {
     pub max_passes: usize,
 }
 
+/// What refinement did.
 #[derive(Debug, Clone, Copy, Default, PartialEq, serde::Serialize)]
 pub struct RefineStats {
+    /// Passes over all dives made.
     pub passes: usize,
+    /// Shifts and rotations kept.
     pub moves_accepted: usize,
     /// Increase in `J` from refinement.
     pub gain: f64,

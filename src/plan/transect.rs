@@ -5,11 +5,14 @@ use super::file::Dive;
 /// A straight transect from `start` to `end` (local metres, x east, y north).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Transect {
+    /// Start point `[x, y]`, local m.
     pub start: [f64; 2],
+    /// End point `[x, y]`, local m.
     pub end: [f64; 2],
 }
 
 impl Transect {
+    /// A transect from `start` to `end`.
     pub fn new(start: [f64; 2], end: [f64; 2]) -> Self {
         Transect { start, end }
     }
@@ -25,10 +28,12 @@ impl Transect {
         }
     }
 
+    /// Length, m.
     pub fn length(&self) -> f64 {
         (self.end[0] - self.start[0]).hypot(self.end[1] - self.start[1])
     }
 
+    /// Midpoint `[x, y]`, m.
     pub fn centre(&self) -> [f64; 2] {
         [
             (self.start[0] + self.end[0]) / 2.0,
@@ -58,6 +63,7 @@ impl Transect {
         [-u[1], u[0]]
     }
 
+    /// The same line flown the other way.
     pub fn reversed(&self) -> Self {
         Transect {
             start: self.end,
@@ -91,6 +97,7 @@ impl Transect {
         Dive::new(self.start, self.end)
     }
 
+    /// The transect a dive flies.
     pub fn from_dive(d: &Dive) -> Self {
         Transect::new(d.start, d.end)
     }
@@ -102,6 +109,7 @@ pub fn unit(heading_deg: f64) -> (f64, f64) {
     (r.sin(), r.cos())
 }
 
+/// Euclidean distance between two points, m.
 pub fn dist(a: [f64; 2], b: [f64; 2]) -> f64 {
     (a[0] - b[0]).hypot(a[1] - b[1])
 }

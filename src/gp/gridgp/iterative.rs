@@ -62,6 +62,7 @@ pub struct IterativeState {
 /// How a solve went.
 #[derive(Debug, Clone, Copy, Default, PartialEq)]
 pub struct IterativeReport {
+    /// Iterations run.
     pub iterations: usize,
     pub(crate) converged: bool,
     /// `|r|/|b|` at the end, worse of the two right-hand sides.
