@@ -74,6 +74,8 @@ impl Default for MissionConfig {
 }
 
 impl MissionConfig {
+    /// Check the ranges and the initial survey; the error names the key.
+    /// Check the ranges and the initial survey; the error names the key.
     pub fn validate(&self) -> Result<(), String> {
         let [x0, y0, x1, y1] = self.bounds;
         if !self.bounds.iter().all(|v| v.is_finite()) || x1 <= x0 || y1 <= y0 {
@@ -181,7 +183,9 @@ impl Default for PortsConfig {
     }
 }
 
+/// Check the paths and baud rates; the error names the key.
 impl PortsConfig {
+    /// Check the paths and baud rates; the error names the key.
     pub fn validate(&self) -> Result<(), String> {
         for (k, v) in [("ports.sonar", &self.sonar), ("ports.dvl", &self.dvl)] {
             if v.is_empty() {
@@ -201,11 +205,17 @@ impl PortsConfig {
 }
 
 /// The ports file `bathyplan sim --ports` writes: device paths by stream.
+/// Sidescan device path.
 #[derive(Debug, Clone, PartialEq, Deserialize)]
+/// DVL device path.
 #[serde(deny_unknown_fields)]
 pub struct PortsFile {
+    /// Autopilot (MAVLink) device path.
+    /// Sidescan device path.
     pub sonar: Option<String>,
+    /// DVL device path.
     pub dvl: Option<String>,
+    /// Autopilot (MAVLink) device path.
     pub autopilot: Option<String>,
 }
 

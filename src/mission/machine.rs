@@ -14,15 +14,20 @@ use crate::policy::{Choice, PolicyConfig};
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "lowercase")]
 pub enum Source {
+    /// The initial survey.
     Initial,
+    /// Chosen by the planner.
     Planned,
 }
 
 /// A dive in flight order, flown or to fly.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct MissionDive {
+    /// Start point `[x, y]`, local m.
     pub start: [f64; 2],
+    /// End point `[x, y]`, local m.
     pub end: [f64; 2],
+    /// Initial survey or planned.
     pub source: Source,
     /// The plan it came from (`plans/NNN.json`), for planned dives.
     #[serde(skip_serializing_if = "Option::is_none")]
@@ -30,6 +35,7 @@ pub struct MissionDive {
 }
 
 impl MissionDive {
+    /// The dive as a plan dive (start and end).
     pub fn dive(&self) -> Dive {
         Dive::new(self.start, self.end)
     }
@@ -39,7 +45,9 @@ impl MissionDive {
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum Phase {
+    /// No autopilot heard yet (or it was lost).
     WaitingAutopilot,
+    /// Uploading a batch.
     Uploading,
     /// Uploaded and started; waiting for the dives of the batch to end at the surface.
     Diving,
@@ -49,39 +57,54 @@ pub enum Phase {
     Deciding,
     /// An upload failed; waiting to try again.
     RetryWait,
+    /// The budget is spent, or the mission stopped.
     Done,
 }
 
 /// Inputs.
 #[derive(Debug, Clone, PartialEq)]
 pub enum Event {
+    /// The autopilot's heartbeat was heard.
     AutopilotFound,
+    /// The autopilot's heartbeat was lost.
     AutopilotLost,
     /// The outcome of upload `upload` (and its start).
     Uploaded {
+        /// The upload id.
         upload: u32,
+        /// `Err` with the reason when it failed.
         result: Result<(), String>,
     },
     /// Dive `index` of upload `upload` ended at the surface.
     Surfaced {
+        /// The upload id.
         upload: u32,
+        /// 0-based index of the dive in the upload.
         index: usize,
     },
     /// After the autopilot came back: whether it still holds our mission.
     MissionCheck {
+        /// The upload id asked about.
         upload: u32,
+        /// Whether the autopilot holds that mission.
         holds_mission: bool,
     },
     /// The worker's answer to [`Action::Decide`] `gen`: the dives to fly from here.
     Decided {
+        /// The request's tag.
         gen: u64,
+        /// Keep the remainder or fly the fresh plan.
         choice: Choice,
+        /// The plan file's number (`plans/NNN.json`) when a plan was written.
         plan_id: Option<u32>,
+        /// The dives to fly from here.
         dives: Vec<Dive>,
     },
     /// The worker could not plan at `gen`.
     PlanFailed {
+        /// The request's tag.
         gen: u64,
+        /// Why planning failed.
         error: String,
     },
     /// Time passes (for retries).
@@ -94,41 +117,70 @@ pub enum Event {
 #[derive(Debug, Clone, PartialEq)]
 pub enum Action {
     /// Upload (and start) these dives as upload `upload`.
-    Upload { upload: u32, dives: Vec<Dive> },
+    Upload {
+        /// The upload id.
+        upload: u32,
+        /// The dives, in flight order.
+        dives: Vec<Dive>,
+    },
     /// Dive `done` (1-based count of dives flown) ended: refresh the map and snapshot it.
-    Snapshot { done: usize },
+    Snapshot {
+        /// Dives flown, 1-based count.
+        done: usize,
+    },
     /// Decide at the surfacing after `done` dives (the worker's job as it is).
     Decide(DecideRequest),
     /// The autopilot came back after a loss: ask whether it still holds upload `upload`.
-    CheckMission { upload: u32 },
+    CheckMission {
+        /// The upload id.
+        upload: u32,
+    },
     /// After a restart the autopilot was found flying upload `upload`: follow it (its
     /// progress reports refer to our mission, so "complete" can be trusted at once).
-    Adopt { upload: u32 },
+    Adopt {
+        /// The upload id.
+        upload: u32,
+    },
     /// Arm a wake-up (a [`Event::Tick`]) after this many ms.
-    Wake { after_ms: u64 },
+    Wake {
+        /// Delay, ms.
+        after_ms: u64,
+    },
     /// Tell the operator (STATUSTEXT) and the log.
     Say(String),
     /// The mission is over; `status` is `"completed"` or the reason.
-    Finish { status: String },
+    Finish {
+        /// `completed` or the reason.
+        status: String,
+    },
 }
 
 /// A decision to take at a surfacing: keep `kept` or plan `to_plan` dives fresh, after
 /// `done` dives (`flown`); `first` when no plan was made yet; `gen` tags the answer.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct DecideRequest {
+    /// Tags the answer ([`Event::Decided`] carries it back).
     pub gen: u64,
+    /// Dives flown so far.
     pub done: usize,
+    /// No plan was made yet.
     pub first: bool,
+    /// The dives chosen but not flown yet (the kept remainder).
     pub kept: Vec<Dive>,
+    /// Dives a fresh plan must hold (the budget left).
     pub to_plan: usize,
+    /// The dives flown, in order.
     pub flown: Vec<Dive>,
 }
 
 /// Fixed settings of a mission.
 #[derive(Debug, Clone)]
 pub struct Settings {
+    /// Dives in all, initial survey included.
     pub budget: usize,
+    /// The initial survey's dives (cut to the budget).
     pub initial: Vec<Dive>,
+    /// When to re-plan.
     pub policy: PolicyConfig,
     pub(crate) upload_attempts: u32,
     pub(crate) upload_retry_ms: u64,
@@ -142,13 +194,20 @@ pub struct Settings {
 /// [`Machine::restore`].
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Saved {
+    /// The phase.
     pub phase: Phase,
+    /// Dives flown, in order.
     pub flown: Vec<MissionDive>,
+    /// Dives chosen but not flown yet, in flight order.
     pub pending: Vec<MissionDive>,
+    /// Id of the batch uploaded (or being uploaded).
     pub upload: u32,
+    /// That batch's dives.
     pub batch: Vec<MissionDive>,
     pub(crate) batch_done: usize,
+    /// Plans made.
     pub plans: u32,
+    /// How the mission ended, once it has.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub status: Option<String>,
 }
@@ -179,6 +238,7 @@ pub struct Machine {
 }
 
 impl Machine {
+    /// A machine waiting for the autopilot, the initial survey pending.
     pub fn new(mut s: Settings) -> Self {
         s.initial.truncate(s.budget);
         let pending = s
@@ -254,18 +314,22 @@ impl Machine {
             .then_some((self.upload, &self.batch[..]))
     }
 
+    /// The current phase.
     pub fn phase(&self) -> Phase {
         self.phase
     }
 
+    /// Dives flown, in order.
     pub fn flown(&self) -> &[MissionDive] {
         &self.flown
     }
 
+    /// Dives chosen but not flown yet, in flight order.
     pub fn pending(&self) -> &[MissionDive] {
         &self.pending
     }
 
+    /// Dives in all.
     pub fn budget(&self) -> usize {
         self.s.budget
     }
@@ -280,10 +344,12 @@ impl Machine {
         self.plans
     }
 
+    /// How the mission ended (`completed` or the reason), once it has.
     pub fn status(&self) -> Option<&str> {
         self.status.as_deref()
     }
 
+    /// Take one event; the actions to carry out, in order.
     pub fn handle(&mut self, ev: Event) -> Vec<Action> {
         if self.phase == Phase::Done {
             return vec![];
