@@ -46,6 +46,7 @@ pub struct AutopilotStats {
     pub dropped_in: u64,
     /// Outgoing frames dropped / corrupted by fault injection.
     pub dropped_out: u64,
+    /// Outgoing frames corrupted by fault injection.
     pub corrupted_out: u64,
     /// Bytes and frames the frame decoder rejected (garbage, bad CRC, ...).
     pub decoder_garbage_bytes: u64,
@@ -109,6 +110,7 @@ pub struct Autopilot {
     /// The outage window (simulated µs after the mission start, length).
     silence: Option<(u64, u64)>,
     rng: ChaCha8Rng,
+    /// What it saw and did, for the summary.
     pub stats: AutopilotStats,
 }
 
@@ -174,6 +176,7 @@ impl Autopilot {
         &self.items
     }
 
+    /// One line of its counts, for the end-of-run summary.
     pub fn summary(&self) -> String {
         let s = &self.stats;
         format!(

@@ -13,6 +13,7 @@ pub struct Pacer {
 }
 
 impl Pacer {
+    /// A pacer letting simulated time run at most `speedup` × wall time.
     pub fn new(speedup: f64) -> Self {
         Pacer {
             speedup,

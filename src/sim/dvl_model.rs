@@ -21,7 +21,9 @@ pub struct DvlMeasurement {
     pub beam_range: [Option<f64>; 4],
     /// Vehicle velocity over the bed, east/north/up, m/s; `None` with fewer than 3 beams.
     pub velocity_enu: Option<[f64; 3]>,
+    /// Heading, degrees clockwise from north.
     pub heading: f64,
+    /// Transducer depth below the surface, m.
     pub depth: f64,
 }
 

@@ -27,20 +27,28 @@ pub const TRUTH_RATE: f64 = 10.0;
 pub struct TruthRow {
     /// Seconds since the Unix epoch (the records' clock).
     pub t: f64,
+    /// Local x (east), m.
     pub x: f64,
+    /// Local y (north), m.
     pub y: f64,
+    /// Vehicle depth below the surface, m.
     pub depth: f64,
     /// Height above the bed, NaN off the bed.
     pub altitude: f64,
+    /// Degrees clockwise from north.
     pub heading: f64,
 }
 
 /// What one step produced.
 #[derive(Debug, Default)]
 pub struct StepOutput {
+    /// Sidescan bytes (`.81S` records) produced in the step.
     pub sonar: Vec<u8>,
+    /// DVL bytes (the scenario's DVL format) produced in the step.
     pub dvl: Vec<u8>,
+    /// The true vehicle state at each record.
     pub truth: Vec<TruthRow>,
+    /// Vehicle events of the step.
     pub events: Vec<VehicleEvent>,
 }
 
@@ -81,9 +89,13 @@ fn rng(seed: u64, stream: u64) -> ChaCha8Rng {
 /// The simulated world: bed, vehicle and sensors on one clock.
 #[derive(Debug)]
 pub struct Sim {
+    /// The scenario being simulated.
     pub scenario: Scenario,
+    /// The true bed.
     pub bed: Lakebed,
+    /// The local frame around the scenario's origin.
     pub frame: LocalFrame,
+    /// The vehicle's true state.
     pub vehicle: Vehicle,
     sonar: SonarModel,
     rng_sonar: ChaCha8Rng,
@@ -238,11 +250,11 @@ impl Sim {
     }
 }
 
-/// The mission a plan becomes in offline mode (and what the link uploads): per dive, its start
-/// and end at the dive depth or altitude, then a surface point at its end.
 /// Waypoints per dive in [`mission_from_plan`]: start, end, and the surface at the end.
 pub const WAYPOINTS_PER_DIVE: usize = 3;
 
+/// The mission a plan becomes in offline mode (and what the link uploads): per dive, its start
+/// and end at the dive depth or altitude, then a surface point at its end.
 pub fn mission_from_plan(plan: &PlanFile, z: Vertical) -> Vec<Waypoint> {
     plan.dives
         .iter()
@@ -271,12 +283,16 @@ pub fn mission_from_plan(plan: &PlanFile, z: Vertical) -> Vec<Waypoint> {
 /// Everything an offline run recorded.
 #[derive(Debug, Default)]
 pub struct Recording {
+    /// Sidescan bytes (`.81S` records).
     pub sonar: Vec<u8>,
+    /// DVL bytes in the scenario's DVL format.
     pub dvl: Vec<u8>,
+    /// The true vehicle state at each record.
     pub truth: Vec<TruthRow>,
     /// Mission items reached, in order, and when (simulated µs since the Unix epoch).
     pub reached: Vec<usize>,
     pub(crate) reached_us: Vec<u64>,
+    /// Whether the whole mission was flown.
     pub completed: bool,
     /// Simulated seconds flown.
     pub duration: f64,

@@ -13,6 +13,7 @@ use super::scenario::{OperatorAnswer, OperatorSettings};
 /// The ground station's MAVLink identity.
 pub const OPERATOR_ID: (u8, u8) = (255, 190);
 
+/// The simulated ground-station operator: answers plan proposals after the configured delay.
 #[derive(Debug)]
 pub struct Operator {
     answer: OperatorAnswer,
@@ -21,6 +22,7 @@ pub struct Operator {
     due: VecDeque<(u64, (u8, u8), u32, bool)>,
     /// Plans answered already (a proposal is repeated until answered).
     answered: Vec<u32>,
+    /// Encodes its replies (its own MAVLink identity).
     pub encoder: Encoder,
 }
 

@@ -21,6 +21,7 @@ pub struct Pty {
     queue: VecDeque<u8>,
     /// Records dropped because the queue was full, and their bytes.
     pub dropped_records: u64,
+    /// Payload bytes of `dropped_records`.
     pub dropped_bytes: u64,
     /// Bytes handed to the kernel.
     pub written_bytes: u64,

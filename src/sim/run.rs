@@ -22,9 +22,11 @@ use super::Scenario;
 /// How to run live.
 #[derive(Debug, Clone)]
 pub struct LiveOptions {
+    /// Simulated time per wall time.
     pub speedup: f64,
     /// Stop after this many simulated seconds.
     pub duration: Option<f64>,
+    /// Write the three device paths to this file (TOML, keys `sonar`, `dvl`, `autopilot`).
     pub ports_file: Option<PathBuf>,
     pub(crate) truth_dir: Option<PathBuf>,
     /// Fly this plan from the start, without waiting for an upload (the autopilot link still
@@ -35,8 +37,11 @@ pub struct LiveOptions {
 /// The device paths of the three streams.
 #[derive(Debug, Clone)]
 pub struct Ports {
+    /// The sidescan stream's device.
     pub sonar: PathBuf,
+    /// The DVL stream's device.
     pub dvl: PathBuf,
+    /// The autopilot (MAVLink) stream's device.
     pub autopilot: PathBuf,
 }
 
@@ -57,10 +62,13 @@ impl Ports {
 #[derive(Debug, Clone, Default)]
 pub struct Summary {
     pub(crate) simulated_s: f64,
+    /// Wall seconds of the run.
     pub wall_s: f64,
     /// Per stream (sonar, dvl, autopilot): bytes written, records dropped on a full line.
     pub written: [u64; 3],
+    /// Per stream (sonar, dvl, autopilot): records dropped on a full line.
     pub dropped: [u64; 3],
+    /// The autopilot's one-line summary.
     pub autopilot: String,
 }
 

@@ -16,6 +16,7 @@ pub const RECORD_LEN: usize = crate::sonar::s81::RECORD_LEN;
 pub struct RecordInfo {
     /// Microseconds since the Unix epoch (recorded to the hundredth of a second).
     pub t_us: u64,
+    /// Position (WGS84).
     pub position: LatLon,
     /// Degrees clockwise from north.
     pub heading: f64,

@@ -22,12 +22,19 @@ pub struct Scenario {
     pub start_time: f64,
     /// Survey origin `[lat, lon]`: the local frame's (0, 0).
     pub origin: [f64; 2],
+    /// `[lakebed]`.
     pub lakebed: LakebedSettings,
+    /// `[vehicle]`.
     pub vehicle: VehicleSettings,
+    /// `[sonar]`.
     pub sonar: SonarSettings,
+    /// `[dvl]`.
     pub dvl: DvlSettings,
+    /// `[autopilot]`.
     pub autopilot: AutopilotSettings,
+    /// `[faults]`.
     pub faults: FaultSettings,
+    /// `[operator]`.
     pub operator: OperatorSettings,
 }
 
@@ -55,11 +62,15 @@ impl Default for OperatorSettings {
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "kebab-case")]
 pub enum OperatorAnswer {
+    /// No operator: proposals go unanswered.
     None,
+    /// Approve every plan.
     Approve,
+    /// Turn down the first plan asked about, approve every later one.
     RejectFirst,
 }
 
+/// `[lakebed]`: the true bed.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct LakebedSettings {
@@ -73,6 +84,7 @@ pub struct LakebedSettings {
     pub resolution: f64,
 }
 
+/// `[vehicle]`: speeds, turn and dive rates, the dive profile.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct VehicleSettings {
@@ -96,6 +108,7 @@ pub struct VehicleSettings {
     pub dive_altitude: Option<f64>,
 }
 
+/// `[sonar]`: the simulated sidescan.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct SonarSettings {
@@ -124,9 +137,11 @@ pub struct SonarSettings {
 /// Which DVL wire format the DVL stream uses (the one definition of the format names).
 pub use crate::formats::DvlFormat;
 
+/// `[dvl]`: the simulated DVL.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct DvlSettings {
+    /// Wire format of the DVL stream.
     pub format: DvlFormat,
     /// Ensembles per second.
     pub rate: f64,
@@ -138,11 +153,13 @@ pub struct DvlSettings {
     pub range_noise: f64,
     /// Beams see the bed from `min_range` to `max_range` (vertical), metres.
     pub min_range: f64,
+    /// Deepest vertical range at which a beam sees the bed, m.
     pub max_range: f64,
     /// Janus beam angle from vertical, degrees.
     pub beam_angle: f64,
 }
 
+/// `[autopilot]`: the simulated autopilot.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct AutopilotSettings {
@@ -170,10 +187,13 @@ pub struct AutopilotSettings {
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "lowercase")]
 pub enum AutopilotBehaviour {
+    /// Lenient: starts disarmed, z taken literally.
     Generic,
+    /// As the real ArduSub (boot time, arming, home item, depth hold).
     Ardusub,
 }
 
+/// `[faults]`: fault injection (dropped and corrupted frames, reply delay, reboot, silence).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct FaultSettings {
@@ -187,6 +207,7 @@ pub struct FaultSettings {
     /// Reboot the autopilot this many simulated seconds after the mission starts: it goes
     /// silent for `reboot_downtime` seconds and comes back with an empty mission.
     pub reboot_at: Option<f64>,
+    /// Seconds the autopilot stays silent after the reboot.
     pub reboot_downtime: f64,
     /// Never send `MISSION_ITEM_REACHED` (as if the link lost every one): the daemon must
     /// judge the end of each dive from `MISSION_CURRENT` alone.
@@ -195,6 +216,7 @@ pub struct FaultSettings {
     /// seconds: the autopilot keeps flying its mission but sends and hears nothing (a cable
     /// or radio outage, not a reboot).
     pub silence_at: Option<f64>,
+    /// Length of the silence, seconds.
     pub silence_for: f64,
 }
 

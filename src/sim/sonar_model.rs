@@ -30,6 +30,7 @@ pub struct Reflectivity {
 }
 
 impl Reflectivity {
+    /// A field seeded by `seed`, relative standard deviation `std`, length scale `scale` metres.
     pub fn new(seed: u64, std: f64, scale: f64) -> Self {
         let mut rng = ChaCha8Rng::seed_from_u64(seed ^ 0x5EF1_EC71_u64);
         let waves = (0..WAVES)
@@ -50,6 +51,7 @@ impl Reflectivity {
         }
     }
 
+    /// Reflectivity at `(x, y)` (local m; mean 1).
     pub fn at(&self, x: f64, y: f64) -> f64 {
         let s: f64 = self
             .waves
@@ -63,6 +65,7 @@ impl Reflectivity {
 /// The forward model: one call per ping.
 #[derive(Debug, Clone)]
 pub struct SonarModel {
+    /// The sidescan settings.
     pub settings: SonarSettings,
     reflectivity: Reflectivity,
 }
@@ -70,11 +73,14 @@ pub struct SonarModel {
 /// One simulated ping: intensities 0–127 per side, nearest sample first.
 #[derive(Debug, Clone, PartialEq)]
 pub struct SimPing {
+    /// Port intensities, nearest sample first.
     pub port: Vec<u8>,
+    /// Starboard intensities, nearest sample first.
     pub starboard: Vec<u8>,
 }
 
 impl SonarModel {
+    /// The model for `settings`, its reflectivity field seeded by `seed`.
     pub fn new(settings: SonarSettings, seed: u64) -> Self {
         let reflectivity =
             Reflectivity::new(seed, settings.reflectivity_std, settings.reflectivity_scale);

@@ -12,8 +12,11 @@ pub use crate::link::mission::Vertical;
 /// A waypoint in local metres.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Waypoint {
+    /// Local x (east), m.
     pub x: f64,
+    /// Local y (north), m.
     pub y: f64,
+    /// Depth or altitude to fly at.
     pub z: Vertical,
 }
 
@@ -29,7 +32,9 @@ pub enum VehicleEvent {
 /// The vehicle's true state at an instant, as the sensors see it.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct TruePose {
+    /// Local x (east), m.
     pub x: f64,
+    /// Local y (north), m.
     pub y: f64,
     /// Depth below the surface, metres.
     pub depth: f64,
@@ -48,8 +53,11 @@ pub const SURFACE_DEPTH: f64 = 0.2;
 /// Position, attitude and mission progress of the vehicle.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Vehicle {
+    /// Speeds and dive profile.
     pub settings: VehicleSettings,
+    /// Local x (east), m.
     pub x: f64,
+    /// Local y (north), m.
     pub y: f64,
     /// Depth below the surface, metres (≥ 0).
     pub depth: f64,
@@ -61,6 +69,7 @@ pub struct Vehicle {
     pub vz: f64,
     /// The mission and the index of the item being flown (`None`: idle at the surface).
     pub mission: Vec<Waypoint>,
+    /// Index into `mission` of the item being flown.
     pub current: Option<usize>,
 }
 
@@ -96,10 +105,12 @@ impl Vehicle {
         self.current = None;
     }
 
+    /// Whether the vehicle is at the surface (depth ≤ [`SURFACE_DEPTH`]).
     pub fn surfaced(&self) -> bool {
         self.depth <= SURFACE_DEPTH
     }
 
+    /// The true state the sensors see now.
     pub fn pose(&self) -> TruePose {
         let (ve, vn) = self.velocity();
         TruePose {
