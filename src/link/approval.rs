@@ -48,9 +48,12 @@ pub fn proposal(plan_id: u32, plan: &PlanFile, mission_items: u16, target: (u8, 
     })
 }
 
+/// The operator's answer to a plan proposal.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Decision {
+    /// The plan may be flown.
     Approved,
+    /// The plan is turned down.
     Rejected,
 }
 
@@ -71,6 +74,7 @@ pub struct Approval {
 }
 
 impl Approval {
+    /// Wait for a decision on `plan_id`, sending `proposal` every `repeat`; `us` is our (system, component).
     pub fn new(plan_id: u32, proposal: MavMessage, repeat: Duration, us: (u8, u8)) -> Self {
         Approval {
             plan_id,

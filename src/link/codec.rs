@@ -73,17 +73,22 @@ const V2: Layout = Layout {
 /// A decoded frame: who sent it, the message, how it came.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Frame {
+    /// MAVLink 1 or 2.
     pub version: MavlinkVersion,
+    /// Sender, sequence number.
     pub header: MavHeader,
+    /// The decoded message.
     pub message: MavMessage,
     /// The frame carried a MAVLink 2 signature (checked when the decoder has a key).
     pub signed: bool,
 }
 
 impl Frame {
+    /// The sender's system id.
     pub fn system_id(&self) -> u8 {
         self.header.system_id as u8
     }
+    /// The sender's component id.
     pub fn component_id(&self) -> u8 {
         self.header.component_id
     }
@@ -202,6 +207,7 @@ enum Step {
 }
 
 impl FrameDecoder {
+    /// A decoder with the default options (no key; MAVLink 1 accepted).
     pub fn new() -> Self {
         Self::default()
     }
@@ -234,6 +240,7 @@ impl FrameDecoder {
         }
     }
 
+    /// What has been dropped so far.
     pub fn drops(&self) -> &LinkDrops {
         &self.drops
     }
@@ -413,7 +420,9 @@ impl FrameDecoder {
 /// Frames outgoing messages as MAVLink 2 from one system/component, numbering them.
 #[derive(Debug, Clone)]
 pub struct Encoder {
+    /// Our system id.
     pub system_id: u8,
+    /// Our component id.
     pub component_id: u8,
     sequence: u8,
     signing: Option<(SigningKey, u8)>,
@@ -422,6 +431,7 @@ pub struct Encoder {
 }
 
 impl Encoder {
+    /// An unsigned encoder for `system_id`/`component_id`, sequence from 0.
     pub fn new(system_id: u8, component_id: u8) -> Self {
         Encoder {
             system_id,

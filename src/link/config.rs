@@ -201,6 +201,7 @@ impl LinkConfig {
     pub(crate) fn heartbeat_interval(&self) -> Duration {
         Duration::from_millis(self.heartbeat_interval_ms)
     }
+    /// `boot_wait_s` as a duration.
     pub fn boot_wait(&self) -> Duration {
         Duration::from_secs_f64(self.boot_wait_s)
     }

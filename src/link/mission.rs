@@ -18,8 +18,10 @@ pub enum Vertical {
     Altitude(f64),
 }
 
+/// How a plan becomes mission items.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct MissionOptions {
+    /// Fly at a depth or an altitude above the bed.
     pub vertical: Vertical,
     /// Item 0 is home (the survey origin at the surface); waypoints start at seq 1.
     pub home_item: bool,
@@ -45,13 +47,19 @@ impl MissionOptions {
 /// One mission item as we upload it (the fields the vehicle must keep).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct MissionItem {
+    /// Sequence number in the mission.
     pub seq: u16,
+    /// MAVLink frame of `x`, `y`, `z`.
     pub frame: MavFrame,
+    /// MAVLink command.
     pub command: MavCmd,
+    /// Command parameters 1–4.
     pub params: [f32; 4],
     /// Latitude, longitude in degE7.
     pub x: i32,
+    /// Longitude in degE7.
     pub y: i32,
+    /// Vertical coordinate in `frame`'s sense (−depth or altitude), m.
     pub z: f32,
 }
 
@@ -116,6 +124,7 @@ fn frame_class(f: MavFrame) -> u8 {
 /// A plan as mission items, with where each dive ends.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Mission {
+    /// The items, in seq order.
     pub items: Vec<MissionItem>,
     /// Seq of each dive's surface point, in dive order.
     pub surface_seq: Vec<u16>,
@@ -152,18 +161,25 @@ impl Mission {
     }
 }
 
+/// Why a plan cannot become a mission.
 #[derive(Debug, thiserror::Error, PartialEq)]
 pub enum MissionError {
+    /// The plan has no dive.
     #[error("the plan has no dives")]
     Empty,
+    /// The dive depth is not a positive number of metres.
     #[error("depth must be a positive number of metres, got {0}")]
     BadDepth(f64),
+    /// The altitude is not a positive number of metres.
     #[error("altitude above the bed must be a positive number of metres, got {0}")]
     BadAltitude(f64),
+    /// The surface point depth is not a positive number of metres.
     #[error("surface point depth must be a positive number of metres, got {0}")]
     BadSurfaceDepth(f64),
+    /// Dive `k` has non-finite coordinates.
     #[error("dives[{0}]: coordinates must be finite")]
     BadCoordinates(usize),
+    /// More items than a MAVLink mission can hold.
     #[error("{0} mission items exceed the protocol's 65535")]
     TooMany(usize),
 }

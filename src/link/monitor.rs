@@ -21,12 +21,15 @@ pub struct VehicleState {
     ///
     /// [`Peer`]: super::peer::Peer
     pub autopilot_alive: bool,
+    /// Latitude, degrees (GLOBAL_POSITION_INT).
     pub lat: Option<f64>,
+    /// Longitude, degrees (GLOBAL_POSITION_INT).
     pub lon: Option<f64>,
     /// Metres below the surface (−relative altitude).
     pub depth: Option<f64>,
     /// Degrees clockwise from north.
     pub heading: Option<f64>,
+    /// Whether the autopilot reports itself armed (HEARTBEAT).
     pub armed: Option<bool>,
     /// Autopilot-specific mode number (ArduSub: 3 auto, 19 manual, …).
     pub custom_mode: Option<u32>,
@@ -98,7 +101,9 @@ pub fn mode_name(autopilot: MavAutopilot, vehicle: MavType, mode: u32) -> Option
 /// item was reached.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct SurfaceRule {
+    /// Shallower than this counts as the surface, m.
     pub depth: f64,
+    /// For this long, µs.
     pub hold_us: Micros,
 }
 
@@ -114,16 +119,23 @@ impl Default for SurfaceRule {
 /// GPS fixes count only this close to the surface (m); the antenna is dry only there.
 pub const MAX_FIX_DEPTH_M: f64 = 1.0;
 
+/// What the monitor reports.
 #[derive(Debug, Clone, PartialEq)]
 pub enum MonitorEvent {
+    /// Armed or disarmed (a change).
     Armed(bool),
+    /// A new autopilot custom mode.
     ModeChanged(u32),
+    /// A new MISSION_CURRENT seq.
     MissionCurrent(u16),
+    /// MISSION_ITEM_REACHED for this seq.
     ItemReached(u16),
     /// Dive `dive` (0-based) is over: the vehicle is back at the surface after its last
     /// item. `fix`: the GPS fix that witnessed it, if one came in at the surface.
     Surfaced {
+        /// 0-based dive index.
         dive: usize,
+        /// The fix at the surface, if any.
         fix: Option<GpsFix>,
     },
     /// A position fix from the GPS (3D or better, at the surface): telemetry, every one.
@@ -132,9 +144,11 @@ pub enum MonitorEvent {
     GpsFixGained(GpsFix),
     /// The GPS reports no usable fix any more (dived, or lost the sky).
     GpsFixLost,
+    /// A STATUSTEXT from the autopilot.
     StatusText(MavSeverity, String),
 }
 
+/// Follows the autopilot's telemetry and mission progress: messages in, the [`VehicleState`] kept and [`MonitorEvent`]s out.
 #[derive(Debug, Clone, Default)]
 pub struct Monitor {
     state: VehicleState,
@@ -180,6 +194,7 @@ impl Monitor {
         self
     }
 
+    /// The vehicle state as last reported.
     pub fn state(&self) -> &VehicleState {
         &self.state
     }

@@ -22,8 +22,18 @@ pub fn heartbeat() -> MavMessage {
 /// What the tracker reports.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum PeerEvent {
-    Found { system_id: u8, component_id: u8 },
-    Lost { system_id: u8 },
+    /// The autopilot's heartbeat was heard (first, or again after a loss).
+    Found {
+        /// Its system id.
+        system_id: u8,
+        /// Its component id.
+        component_id: u8,
+    },
+    /// Its heartbeat was missed for `lost_after` periods.
+    Lost {
+        /// Its system id.
+        system_id: u8,
+    },
 }
 
 /// Tracks the autopilot by its heartbeats and sends ours.
@@ -44,6 +54,7 @@ pub struct Peer {
 }
 
 impl Peer {
+    /// A tracker for `system_id` (0: the first autopilot heard), heartbeats every `period`, lost after `lost_after` missed periods.
     pub fn new(system_id: u8, period: std::time::Duration, lost_after: u32) -> Self {
         Peer {
             want_system: system_id,
@@ -58,6 +69,7 @@ impl Peer {
         }
     }
 
+    /// A tracker with the `[link]` system id, heartbeat interval and loss count.
     pub fn from_config(cfg: &super::LinkConfig) -> Self {
         Self::new(cfg.system_id, cfg.heartbeat_interval(), cfg.peer_lost_after)
     }

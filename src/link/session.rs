@@ -36,9 +36,13 @@ pub enum SessionCommand {
     /// once the autopilot is heard; the outcome comes back on `reply`. Transfers run one at
     /// a time in the order asked; dropping the reply's receiver cancels this one.
     Upload {
+        /// The mission items.
         items: Vec<MissionItem>,
+        /// Read back and compare after the upload.
         verify: bool,
+        /// Start the mission once accepted.
         start: bool,
+        /// Where the outcome goes.
         reply: oneshot::Sender<Outcome>,
     },
     /// The mission being flown: the monitor maps reached seqs and surfacing to its dives.
@@ -51,12 +55,16 @@ pub enum SessionCommand {
     /// Propose plan `plan_id` (`proposal`: BATHYPLAN_PLAN_PROPOSAL) until the operator
     /// decides; a newer `Approve` supersedes a pending one (whose reply is then dropped).
     Approve {
+        /// The plan's number.
         plan_id: u32,
+        /// The BATHYPLAN_PLAN_PROPOSAL to repeat.
         proposal: MavMessage,
+        /// Where the decision goes.
         reply: oneshot::Sender<Decision>,
     },
     /// Read back the mission the autopilot holds (queued like an upload).
     ReadBack {
+        /// Where the items (or the failure) go.
         reply: oneshot::Sender<Result<Vec<MISSION_ITEM_INT_DATA>, UploadError>>,
     },
 }
@@ -64,7 +72,9 @@ pub enum SessionCommand {
 /// What the link task reports.
 #[derive(Debug, Clone, PartialEq)]
 pub enum SessionEvent {
+    /// The autopilot was found or lost.
     Peer(PeerEvent),
+    /// Something the monitor saw.
     Vehicle(MonitorEvent),
 }
 
@@ -96,6 +106,7 @@ pub struct SessionStats {
     pub telemetry_dropped: u64,
     /// Most important events ever waiting in the task for room in the channel.
     pub important_backlog_max: usize,
+    /// Uploads and read-backs begun.
     pub transfers: u64,
     pub(crate) approvals: u64,
     /// Important events still queued when the session ended (the owner stopped reading).

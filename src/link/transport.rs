@@ -22,14 +22,30 @@ use super::LinkConfig;
 #[derive(Debug, Clone, PartialEq, Eq)]
 pub enum Address {
     /// `serial:PATH:BAUD`
-    Serial { path: String, baud: u32 },
+    Serial {
+        /// Device path.
+        path: String,
+        /// Baud rate.
+        baud: u32,
+    },
     /// `udpout:HOST:PORT`: we send to HOST:PORT and take replies from it.
-    UdpOut { host: String, port: u16 },
+    UdpOut {
+        /// Host name or address.
+        host: String,
+        /// UDP port.
+        port: u16,
+    },
     /// `tcpout:HOST:PORT`: we connect to HOST:PORT.
-    TcpOut { host: String, port: u16 },
+    TcpOut {
+        /// Host name or address.
+        host: String,
+        /// TCP port.
+        port: u16,
+    },
 }
 
 impl Address {
+    /// Parse `serial:PATH:BAUD`, `udpout:HOST:PORT` or `tcpout:HOST:PORT`.
     pub fn parse(s: &str) -> Result<Address, String> {
         let (kind, rest) = s.split_once(':').ok_or_else(|| {
             format!("`{s}`: expected serial:PATH:BAUD, udpout:HOST:PORT or tcpout:HOST:PORT")
@@ -100,9 +116,13 @@ pub struct LinkOptions {
     pub(crate) reopen_after_silence: Duration,
     pub(crate) backoff_min: Duration,
     pub(crate) backoff_max: Duration,
+    /// Frame decoder options (signature key, signed only, MAVLink 1).
     pub decoder: DecoderOptions,
+    /// Our system id.
     pub system_id: u8,
+    /// Our component id.
     pub component_id: u8,
+    /// Sign outgoing frames with this key on this link id.
     pub signing: Option<(SigningKey, u8)>,
 }
 
@@ -192,6 +212,7 @@ impl LinkIo {
         self.tap = Some(tap);
     }
 
+    /// The address the link opens.
     pub fn address(&self) -> &Address {
         &self.addr
     }
@@ -206,6 +227,7 @@ impl LinkIo {
         self.enc.system_id
     }
 
+    /// What the frame decoder has dropped so far.
     pub fn drops(&self) -> LinkDrops {
         *self.dec.drops()
     }

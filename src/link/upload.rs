@@ -18,9 +18,12 @@ use super::dialect::*;
 use super::machine::{micros, Input, Micros, Output};
 use super::mission::MissionItem;
 
+/// Target, timeouts and steps of one transfer.
 #[derive(Debug, Clone, PartialEq)]
 pub struct UploadConfig {
+    /// The autopilot's system id.
     pub target_system: u8,
+    /// The autopilot's component id.
     pub target_component: u8,
     /// Wait for the first request, the final ACK, or a read-back count.
     pub mission_timeout: Duration,
@@ -73,8 +76,11 @@ struct Step {
 /// Which step a failure happened in.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Stage {
+    /// Sending the items.
     Upload,
+    /// Reading the mission back.
     Verify,
+    /// Arming and starting.
     Start,
 }
 
@@ -88,20 +94,29 @@ impl std::fmt::Display for Stage {
     }
 }
 
+/// Why a transfer failed.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum UploadError {
+    /// MISSION_ACK with a result other than accepted.
     #[error("autopilot rejected the mission: {0:?} (its old mission stays in place)")]
     Rejected(MavMissionResult),
+    /// No progress after every retry.
     #[error("{stage}: no answer after {retries} retries{detail}")]
     RetriesExhausted {
+        /// The step that timed out.
         stage: Stage,
+        /// Retries made.
         retries: u32,
+        /// Where it stalled, as a suffix of the message (` to MISSION_COUNT`, ` for item 3`).
         detail: String,
     },
+    /// The read-back differs from the upload.
     #[error("read-back differs from the upload: {0}")]
     VerifyMismatch(String),
+    /// MAV_CMD_MISSION_START refused.
     #[error("autopilot refused MAV_CMD_MISSION_START: {result:?}{}", says(text))]
     StartRejected {
+        /// The COMMAND_ACK result.
         result: MavResult,
         /// The autopilot's last STATUSTEXT (ArduSub: "AUTO requires position").
         text: Option<String>,
@@ -110,16 +125,24 @@ pub enum UploadError {
         "autopilot refused to arm (MAV_CMD_COMPONENT_ARM_DISARM): {result:?}{}",
         says(text)
     )]
+    /// Arming refused.
     ArmRejected {
+        /// The COMMAND_ACK result.
         result: MavResult,
+        /// The autopilot's last STATUSTEXT.
         text: Option<String>,
     },
+    /// The autopilot did not become ready within the boot wait.
     #[error("autopilot not ready to start: state {status:?} after {waited_s:.0} s (want MAV_STATE_STANDBY){}", says(text))]
     NotReady {
+        /// Its last MAV_STATE, if heard.
         status: Option<MavState>,
+        /// Seconds waited.
         waited_s: f64,
+        /// The autopilot's last STATUSTEXT.
         text: Option<String>,
     },
+    /// The transfer was cancelled.
     #[error("cancelled")]
     Cancelled,
 }
@@ -130,26 +153,33 @@ fn says(text: &Option<String>) -> String {
         .unwrap_or_default()
 }
 
+/// How a transfer ended.
 #[derive(Debug, Clone, PartialEq)]
 pub enum Outcome {
     /// The autopilot holds the mission (read back and compared if `verified`; started if
     /// `started`).
     Accepted {
+        /// The read-back matched.
         verified: bool,
+        /// The mission was started.
         started: bool,
     },
     /// A [`Upload::download`]: the items the autopilot holds, in seq order.
     Downloaded(Vec<MISSION_ITEM_INT_DATA>),
+    /// The transfer failed.
     Failed(UploadError),
 }
 
 /// Counters for the log and the tests.
 #[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
 pub struct UploadStats {
+    /// Item requests received.
     pub requests: u32,
     pub(crate) duplicate_requests: u32,
     pub(crate) legacy_requests: u32,
+    /// Items or messages sent again after a timeout.
     pub resends: u32,
+    /// Messages ignored (a request beyond the mission, a stale ACK).
     pub ignored: u32,
 }
 
@@ -181,6 +211,7 @@ enum State {
     Done,
 }
 
+/// The mission upload (and read-back, arming, start) state machine for one transfer.
 pub struct Upload {
     items: Vec<MissionItem>,
     cfg: UploadConfig,
@@ -205,6 +236,7 @@ pub struct Upload {
 const MISSION: MavMissionType = MavMissionType::MAV_MISSION_TYPE_MISSION;
 
 impl Upload {
+    /// An upload of `items` with `cfg`.
     pub fn new(items: Vec<MissionItem>, cfg: UploadConfig) -> Self {
         let n = items.len();
         let retries_left = cfg.retries;
@@ -263,6 +295,7 @@ impl Upload {
         }
     }
 
+    /// The counts so far.
     pub fn stats(&self) -> UploadStats {
         self.stats
     }
