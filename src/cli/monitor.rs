@@ -16,7 +16,8 @@ use crate::link::transport::LinkIo;
 /// `bathyplan monitor`'s arguments.
 #[derive(Debug, clap::Args)]
 pub struct Args {
-    /// Link address: serial:PATH:BAUD, udpout:HOST:PORT or tcpout:HOST:PORT (default: link.address).
+    /// Link address: serial:PATH:BAUD, udpout:HOST:PORT or tcpout:HOST:PORT (default:
+    /// link.address).
     #[arg(long, value_name = "ADDR")]
     pub link: Option<String>,
     /// Stop after S seconds (default: run until interrupted).

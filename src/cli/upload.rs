@@ -24,7 +24,8 @@ use crate::plan::PlanFile;
 #[derive(Debug, clap::Args)]
 #[command(group(clap::ArgGroup::new("vertical").args(["depth", "altitude"])))]
 pub struct Args {
-    /// Link address: serial:PATH:BAUD, udpout:HOST:PORT or tcpout:HOST:PORT (default: link.address).
+    /// Link address: serial:PATH:BAUD, udpout:HOST:PORT or tcpout:HOST:PORT (default:
+    /// link.address).
     #[arg(long, value_name = "ADDR")]
     pub link: Option<String>,
     /// The plan JSON (from `bathyplan plan`).
@@ -53,7 +54,8 @@ pub struct Args {
     /// wait for MAV_STATE_STANDBY and arm, and retry a refused start within link.boot_wait_s.
     #[arg(long)]
     pub start: bool,
-    /// Give up when no autopilot heartbeat arrives within S seconds (default: link.heartbeat_wait_s).
+    /// Give up when no autopilot heartbeat arrives within S seconds (default:
+    /// link.heartbeat_wait_s).
     #[arg(long, value_name = "S")]
     pub wait: Option<f64>,
     /// Also write the mission as a QGC WPL 110 file (QGroundControl / Mission Planner).

@@ -33,7 +33,8 @@ pub struct World<'a> {
 }
 
 impl<'a> World<'a> {
-    /// One seed's world on `site`: the simulator scenario and reconstruction settings from `cfg` and `settings`.
+    /// One seed's world on `site`: the simulator scenario and reconstruction settings from `cfg`
+    /// and `settings`.
     pub fn new(site: &'a Site, cfg: &Config, settings: &Settings, seed: u64) -> Self {
         let mut scenario = Scenario {
             seed,

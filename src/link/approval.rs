@@ -74,7 +74,8 @@ pub struct Approval {
 }
 
 impl Approval {
-    /// Wait for a decision on `plan_id`, sending `proposal` every `repeat`; `us` is our (system, component).
+    /// Wait for a decision on `plan_id`, sending `proposal` every `repeat`; `us` is our (system,
+    /// component).
     pub fn new(plan_id: u32, proposal: MavMessage, repeat: Duration, us: (u8, u8)) -> Self {
         Approval {
             plan_id,

@@ -148,7 +148,8 @@ pub enum MonitorEvent {
     StatusText(MavSeverity, String),
 }
 
-/// Follows the autopilot's telemetry and mission progress: messages in, the [`VehicleState`] kept and [`MonitorEvent`]s out.
+/// Follows the autopilot's telemetry and mission progress: messages in, the
+/// [`VehicleState`] kept and [`MonitorEvent`]s out.
 #[derive(Debug, Clone, Default)]
 pub struct Monitor {
     state: VehicleState,

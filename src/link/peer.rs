@@ -54,7 +54,8 @@ pub struct Peer {
 }
 
 impl Peer {
-    /// A tracker for `system_id` (0: the first autopilot heard), heartbeats every `period`, lost after `lost_after` missed periods.
+    /// A tracker for `system_id` (0: the first autopilot heard), heartbeats every `period`, lost
+    /// after `lost_after` missed periods.
     pub fn new(system_id: u8, period: std::time::Duration, lost_after: u32) -> Self {
         Peer {
             want_system: system_id,

@@ -87,7 +87,8 @@ pub struct PlanRequest {
 }
 
 impl PlanRequest {
-    /// A request for `dives` dives: the variance strategy, the drop-off objective, lattice candidates, nothing flown yet.
+    /// A request for `dives` dives: the variance strategy, the drop-off objective, lattice
+    /// candidates, nothing flown yet.
     pub fn new(dives: usize) -> Self {
         PlanRequest {
             dives,
