@@ -32,14 +32,23 @@ pub const START_EVENT: &str = "start";
 /// `mission.json`: how the mission ended.
 #[derive(Debug, Clone, Serialize)]
 pub struct MissionReport {
+    /// `completed`, or why the mission ended early.
     pub status: String,
+    /// The adaptivity policy's name.
     pub policy: String,
+    /// Dives in all, initial survey included.
     pub budget: usize,
+    /// The dives flown, in order.
     pub dives: Vec<MissionDive>,
+    /// ∑ variance × cell area of the final map, m⁴.
     pub final_total_variance: Option<f64>,
+    /// Plans made.
     pub plans: u32,
+    /// Batches uploaded.
     pub uploads: u32,
+    /// Wall seconds of this run.
     pub wall_s: f64,
+    /// CPU seconds of this run (the whole process).
     pub cpu_s: f64,
     /// Per decision point: from the surfacing to the next mission accepted (and started) by
     /// the autopilot — refresh, re-learn, plan, approval and upload — in seconds.

@@ -28,8 +28,14 @@ pub const JOB_EVENT: &str = "job";
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum JobMark {
-    Snapshot { done: usize },
+    /// Refresh the map and write its snapshot after `done` dives.
+    Snapshot {
+        /// Dives flown, 1-based count.
+        done: usize,
+    },
+    /// Decide at a surfacing.
     Decide(DecideRequest),
+    /// End of the mission: write the final map.
     Finish,
 }
 
@@ -60,6 +66,7 @@ pub struct Intake {
 }
 
 impl Intake {
+    /// An intake journaling to `journal`, decoding with `dec`, handing jobs to `jobs`.
     pub fn new(
         journal: JournalHandle,
         jobs: crossbeam_channel::Sender<Job>,

@@ -54,10 +54,12 @@ impl Notifier {
         self.watchdog.filter(|_| self.sock.is_some())
     }
 
+    /// Tell systemd the daemon is ready (`READY=1`).
     pub fn ready(&self) {
         self.send("READY=1");
     }
 
+    /// Set the service's status line (`STATUS=`, newlines folded to spaces).
     pub fn status(&self, text: &str) {
         self.send(&format!("STATUS={}", text.replace('\n', " ")));
     }

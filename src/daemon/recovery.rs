@@ -30,7 +30,9 @@ pub const RECOVERED_EVENT: &str = "recovered";
 pub struct Recovered {
     /// Records read from the journal (bytes and events).
     pub records: u64,
+    /// Sonar pings decoded.
     pub sonar_pings: u64,
+    /// DVL records decoded.
     pub dvl_records: u64,
     pub(crate) gps_fixes: u64,
     /// Bytes the decoders dropped on the way (as they would have live).
@@ -39,11 +41,14 @@ pub struct Recovered {
     pub damaged_bytes: u64,
     /// Recoveries before this one.
     pub earlier_recoveries: u64,
+    /// Dives flown before the restart.
     pub dives_flown: usize,
     /// Plans made before (new ones are numbered after them).
     pub plans_made: u32,
+    /// The last mission state journaled.
     #[serde(skip)]
     pub saved: Option<Saved>,
+    /// The hyperparameters of the last decision.
     #[serde(skip)]
     pub hyper: Option<Hyper>,
 }
@@ -93,9 +98,12 @@ pub fn rebuild(
 /// hyperparameters of the last decision, the plans made and the recoveries before.
 #[derive(Debug, Clone, Default)]
 pub struct EventScan {
+    /// The last mission state journaled.
     pub saved: Option<Saved>,
+    /// The hyperparameters of the last decision.
     pub hyper: Option<Hyper>,
     pub(crate) plans_made: u32,
+    /// Recoveries before this one.
     pub recoveries: u64,
 }
 
@@ -162,12 +170,16 @@ pub struct StreamDecoders {
     frames: FrameDecoder,
     monitor: Monitor,
     dropped_earlier: u64,
+    /// Sonar pings decoded.
     pub pings: u64,
+    /// DVL records decoded.
     pub dvl_records: u64,
+    /// GPS fixes from the autopilot's messages.
     pub fixes: u64,
 }
 
 impl StreamDecoders {
+    /// Fresh decoders of these formats; autopilot messages are taken from `autopilot_system_id`.
     pub fn new(sonar: SonarFormat, dvl: DvlFormat, autopilot_system_id: u8) -> Self {
         StreamDecoders {
             sonar_format: sonar,

@@ -41,10 +41,15 @@ use super::worker::{decision_line, Job, Reply, Worker, WorkerSetup, WorkerShared
 /// Resident memory over a replay, MB.
 #[derive(Debug, Clone, Default, Serialize)]
 pub struct MemoryFigures {
+    /// Samples taken.
     pub samples: usize,
+    /// Largest sample, MB.
     pub peak_mb: Option<f64>,
+    /// Largest sample of the first half, MB.
     pub first_half_max_mb: Option<f64>,
+    /// Smallest sample of the second half, MB.
     pub second_half_min_mb: Option<f64>,
+    /// Largest sample of the second half, MB.
     pub second_half_max_mb: Option<f64>,
     /// Every sample, in order.
     pub trace_mb: Vec<f64>,
@@ -53,6 +58,7 @@ pub struct MemoryFigures {
 /// What a replay did (`replay.json` in the output directory).
 #[derive(Debug, Clone, Default, Serialize)]
 pub struct ReplayReport {
+    /// The policy replayed with.
     pub policy: String,
     pub(crate) config_from: String,
     /// `exact`: the live worker's jobs in the live order, with the journaled config — the
@@ -60,20 +66,27 @@ pub struct ReplayReport {
     /// from before jobs were journaled), deciding where its own policy does at the journaled
     /// surfacings.
     pub mode: String,
+    /// Journal records read.
     pub records: u64,
+    /// Sonar pings decoded.
     pub pings: u64,
+    /// DVL records decoded.
     pub dvl_records: u64,
     pub(crate) gps_fixes: u64,
+    /// Bytes the decoders dropped.
     pub dropped_bytes: u64,
     /// Depth points the reconstruction gave the map.
     pub points: u64,
     /// Live decision points replayed, and how many the replayed config decided the same way.
     pub decisions: usize,
+    /// Decisions replayed the same way as live.
     pub same_decision: usize,
     /// Decisions replayed that the live daemon was killed in (and took again after its
     /// restart): in `decisions.jsonl` with `"interrupted": true`, not counted above.
     pub interrupted_decisions: usize,
+    /// Dives flown.
     pub dives_flown: usize,
+    /// ∑ variance × cell area of the final map, m⁴.
     pub final_total_variance: Option<f64>,
     /// The live run's own finish was replayed (exact mode).
     pub finished: bool,
@@ -81,6 +94,7 @@ pub struct ReplayReport {
     pub memory: MemoryFigures,
     /// Span of the journal's receive stamps, and the replay's wall time.
     pub mission_s: f64,
+    /// Wall seconds of the replay.
     pub wall_s: f64,
     /// The pace asked for, × real time (0: as fast as it goes).
     pub speed_x: f64,

@@ -41,10 +41,12 @@ pub struct RecordMeta {
     /// File names in the directory, and their formats.
     pub sonar: String,
     pub(crate) sonar_format: SonarFormat,
+    /// DVL file name.
     pub dvl: String,
     pub(crate) dvl_format: DvlFormat,
     /// When each dive surfaced (simulated µs since the Unix epoch), in dive order.
     pub dive_ends_us: Vec<u64>,
+    /// Whether the whole plan was flown.
     pub completed: bool,
     pub(crate) duration_s: f64,
 }

@@ -19,20 +19,27 @@ use super::worker::Job;
 /// What a port reader has seen, published on a `watch` for `status.json`.
 #[derive(Debug, Clone, Default, Serialize)]
 pub struct PortStats {
+    /// Device path.
     pub path: String,
+    /// Whether the port is open now.
     pub connected: bool,
+    /// Bytes read.
     pub bytes: u64,
+    /// Records decoded.
     pub records: u64,
     /// Successful reopens after a loss.
     pub reopens: u64,
     /// Decoder drops by reason (bytes and events).
     pub dropped_bytes: u64,
+    /// The drops by reason, in words.
     pub dropped: String,
 }
 
 /// A sensor port to read.
 pub struct Port {
+    /// Device path.
     pub path: String,
+    /// Baud rate.
     pub baud: u32,
     /// Every byte read goes to the intake under this tag (journaled before it is decoded).
     pub tag: crate::journal::Port,

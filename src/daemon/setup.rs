@@ -17,24 +17,34 @@ pub struct RunOptions {
     /// The ports file `bathyplan sim --ports` writes (overrides `[ports]` and the autopilot
     /// path in `link.address`).
     pub ports: Option<PathBuf>,
+    /// The state directory.
     pub state: PathBuf,
+    /// The survey origin, overriding `[mission]`'s.
     pub origin: Option<LatLon>,
+    /// Exit once the mission is over.
     pub exit_when_done: bool,
 }
 
 /// Why the daemon could not start (or stopped on an error).
 #[derive(Debug, thiserror::Error)]
 pub enum DaemonError {
+    /// An invalid configuration.
     #[error("{0}")]
     Config(String),
+    /// An unreadable or invalid input file.
     #[error(transparent)]
     Input(#[from] InputError),
+    /// A port could not be opened.
     #[error("{path}: cannot open the {what} port: {error}")]
     Port {
+        /// Which port (`sonar`, `dvl`).
         what: &'static str,
+        /// Device path.
         path: String,
+        /// The error.
         error: String,
     },
+    /// The link could not be opened.
     #[error("{0}")]
     Link(String),
 }
@@ -52,15 +62,25 @@ impl DaemonError {
 /// A checked set-up.
 #[derive(Debug, Clone)]
 pub struct Prepared {
+    /// The configuration, checked.
     pub cfg: Config,
+    /// The survey origin.
     pub origin: LatLon,
+    /// The local frame around it.
     pub frame: LocalFrame,
+    /// The map grid over the mission bounds.
     pub grid: Grid,
+    /// The initial survey's dives.
     pub initial: Vec<Dive>,
+    /// Sidescan port: device path and baud rate.
     pub sonar: (String, u32),
+    /// DVL port: device path and baud rate.
     pub dvl: (String, u32),
+    /// The autopilot link's address.
     pub link: Address,
+    /// The state directory.
     pub state: PathBuf,
+    /// Exit once the mission is over.
     pub exit_when_done: bool,
 }
 

@@ -22,10 +22,12 @@ pub fn channel() -> (Trigger, Shutdown) {
 }
 
 impl Trigger {
+    /// Signal shutdown to every listener.
     pub fn trigger(&self) {
         self.tx.send_replace(true);
     }
 
+    /// Another listener.
     pub fn listener(&self) -> Shutdown {
         Shutdown {
             rx: self.tx.subscribe(),

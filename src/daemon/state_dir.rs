@@ -22,10 +22,12 @@ impl StateDir {
         Ok(StateDir { root: root.into() })
     }
 
+    /// The directory.
     pub fn root(&self) -> &Path {
         &self.root
     }
 
+    /// `name` under the directory.
     pub fn path(&self, name: &str) -> PathBuf {
         self.root.join(name)
     }

@@ -28,11 +28,15 @@ use super::state_dir::StateDir;
 /// A job for the worker.
 #[derive(Debug)]
 pub enum Job {
+    /// A sonar ping to reconstruct.
     Ping(Ping),
+    /// A DVL record for the track.
     Dvl(DvlRecord),
+    /// A GPS fix for the track.
     Fix(GpsFix),
     /// `done` dives flown: refresh the map and write its snapshot.
     Snapshot {
+        /// Dives flown, 1-based count.
         done: usize,
     },
     /// Decide at a surfacing (the mission machine's [`DecideRequest`]).
@@ -40,7 +44,9 @@ pub enum Job {
     /// Recovery: map with these (journaled) hyperparameters from here on, and number new
     /// plans after the `plans` already made.
     Restore {
+        /// Hyperparameters to map with (`None`: keep the current ones).
         hyper: Option<Hyper>,
+        /// Plans made before.
         plans: u32,
     },
     /// End of the mission: reconstruct what is held, refresh, write the final map.
@@ -50,20 +56,29 @@ pub enum Job {
 /// What the worker reports back.
 #[derive(Debug, Clone)]
 pub enum Reply {
+    /// A snapshot was written.
     Snapshot(SnapshotReport),
+    /// The decision at a surfacing.
     Decided {
+        /// The request's tag.
         gen: u64,
+        /// Keep or re-plan.
         choice: Choice,
         /// The plan made (written as `plans/NNN.json`), if any.
         plan_id: Option<u32>,
         /// The dives to fly from here (the fresh plan's on re-plan, else the kept ones).
         dives: Vec<Dive>,
+        /// The line for `decisions.jsonl`.
         record: DecisionRecord,
     },
+    /// Planning failed.
     PlanFailed {
+        /// The request's tag.
         gen: u64,
+        /// Why.
         error: String,
     },
+    /// The final map was written.
     Finished(SnapshotReport),
     /// A job failed in a way that does not end the mission (a snapshot could not be written).
     Warning(String),
@@ -72,65 +87,97 @@ pub enum Reply {
 /// The map after a refresh.
 #[derive(Debug, Clone, Serialize)]
 pub struct SnapshotReport {
+    /// Dives flown.
     pub done: usize,
+    /// ∑ variance × cell area, m⁴.
     pub total_variance: f64,
+    /// Depth points taken in.
     pub points: u64,
+    /// Occupied bins.
     pub bins: usize,
     pub(crate) refresh_ms: f64,
+    /// Reconstruction counts.
     pub stream: StreamCounts,
 }
 
 /// Reconstruction counts for `status.json`.
 #[derive(Debug, Clone, Copy, Default, Serialize)]
 pub struct StreamCounts {
+    /// Pings received.
     pub pings: u64,
+    /// Pings the reconstruction used.
     pub pings_used: u64,
+    /// DVL records received.
     pub dvl: u64,
+    /// GPS fixes received.
     pub fixes: u64,
     pub(crate) no_navigation: u64,
+    /// Depth points emitted.
     pub points: u64,
 }
 
 /// One line of `decisions.jsonl`, less the fields the daemon adds (policy, time).
 #[derive(Debug, Clone, Serialize)]
 pub struct DecisionRecord {
+    /// Dives flown at the decision.
     pub dive: usize,
+    /// Keep or re-plan.
     pub decision: Choice,
+    /// Why, in words.
     pub reason: String,
+    /// The figures decided on (flattened into the line).
     #[serde(flatten)]
     pub figures: Figures,
+    /// The hyperparameters after the decision.
     pub hyper: Hyper,
     pub(crate) relearned: bool,
+    /// The plan made, if any.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub plan_id: Option<u32>,
     /// The planner's stop check at which the time limit (or a shutdown) ended its
     /// refinement; `None` when it ran to the end.
     pub plan_stopped_at: Option<u64>,
+    /// Time per step, ms.
     pub timings_ms: Timings,
 }
 
+/// Milliseconds per step of a decision.
 #[derive(Debug, Clone, Copy, Default, Serialize)]
 pub struct Timings {
+    /// Map refresh.
     pub refresh: f64,
+    /// Hyperparameter learning.
     pub learn: f64,
+    /// Planning.
     pub plan: f64,
+    /// The whole decision.
     pub total: f64,
 }
 
 /// Everything the worker needs.
 #[derive(Debug, Clone)]
 pub struct WorkerSetup {
+    /// The local frame.
     pub frame: LocalFrame,
+    /// The map grid.
     pub grid: Grid,
+    /// `[map]`.
     pub map: MapConfig,
+    /// `[plan]`.
     pub plan: PlanConfig,
+    /// `[recon]`, resolved.
     pub recon: ReconConfig,
+    /// `[policy]`.
     pub policy: PolicyConfig,
+    /// Hyperparameters before any learning (from `[mission]`).
     pub prior: Hyper,
     pub(crate) learn_min_points: usize,
+    /// Most points the learner looks at.
     pub learn_points: usize,
     pub(crate) plan_time_limit: Duration,
+    /// Survey origin `[lat, lon]`, degrees.
     pub origin: [f64; 2],
+    /// Seed of the map and the learner.
     pub seed: u64,
 }
 
@@ -182,6 +229,7 @@ pub fn decision_line(policy: &str, r: &DecisionRecord) -> serde_json::Value {
 /// Shared with the daemon: the stop flag and a progress counter (for the watchdog).
 #[derive(Debug, Default)]
 pub struct WorkerShared {
+    /// Set by the daemon to stop the worker (planning stops at its next check).
     pub stop: AtomicBool,
     /// Jobs done.
     pub progress: AtomicU64,
@@ -208,6 +256,7 @@ pub struct Worker {
 }
 
 impl Worker {
+    /// A worker on a fresh map of `s.grid` with the prior, writing to `state`.
     pub fn new(s: WorkerSetup, state: StateDir, shared: Arc<WorkerShared>) -> Result<Self, String> {
         let map = DepthMap::new(s.grid, s.prior.clone(), &s.map).map_err(|e| e.to_string())?;
         Ok(Worker {
