@@ -27,7 +27,7 @@ pub struct Args {
     pub exit_when_done: bool,
 }
 
-/// Run `bathyplan run` (the daemon) until the mission ends or it is stopped.
+/// Run `bathyplan run`: the onboard daemon.
 pub fn run(args: Args, cfg: &Config) -> anyhow::Result<()> {
     let opts = RunOptions {
         ports: args.ports,

@@ -189,7 +189,8 @@ pub struct AutopilotSettings {
 pub enum AutopilotBehaviour {
     /// Lenient: starts disarmed, z taken literally.
     Generic,
-    /// As the real ArduSub (boot time, arming, home item, depth hold).
+    /// As the real ArduSub (boot time, arming before a start, z = 0 keeps the altitude, depth
+    /// hold).
     Ardusub,
 }
 
