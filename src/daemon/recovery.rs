@@ -34,7 +34,8 @@ pub struct Recovered {
     pub sonar_pings: u64,
     /// DVL records decoded.
     pub dvl_records: u64,
-    pub(crate) gps_fixes: u64,
+    /// GPS fixes decoded from the journaled autopilot messages.
+    pub gps_fixes: u64,
     /// Bytes the decoders dropped on the way (as they would have live).
     pub dropped_bytes: u64,
     /// Damaged journal bytes skipped (not a torn tail: that was cut on open).
@@ -102,7 +103,8 @@ pub struct EventScan {
     pub saved: Option<Saved>,
     /// The hyperparameters of the last decision.
     pub hyper: Option<Hyper>,
-    pub(crate) plans_made: u32,
+    /// Highest plan id in the journaled decisions: the plans made before.
+    pub plans_made: u32,
     /// Recoveries before this one.
     pub recoveries: u64,
 }

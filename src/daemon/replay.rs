@@ -60,7 +60,9 @@ pub struct MemoryFigures {
 pub struct ReplayReport {
     /// The policy replayed with.
     pub policy: String,
-    pub(crate) config_from: String,
+    /// Which config the replay ran with: `journal` (the one journaled at the start), `--config`,
+    /// or `default` (a recording replayed without `--config`: the built-in defaults).
+    pub config_from: String,
     /// `exact`: the live worker's jobs in the live order, with the journaled config — the
     /// same maps, plans and decisions bit for bit; `what-if`: another config (or a journal
     /// from before jobs were journaled), deciding where its own policy does at the journaled
@@ -72,7 +74,8 @@ pub struct ReplayReport {
     pub pings: u64,
     /// DVL records decoded.
     pub dvl_records: u64,
-    pub(crate) gps_fixes: u64,
+    /// GPS fixes decoded from the autopilot's messages.
+    pub gps_fixes: u64,
     /// Bytes the decoders dropped.
     pub dropped_bytes: u64,
     /// Depth points the reconstruction gave the map.

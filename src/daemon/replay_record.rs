@@ -38,17 +38,20 @@ pub struct RecordMeta {
     pub plan: PlanFile,
     /// The local frame's origin `[lat, lon]`.
     pub origin: [f64; 2],
-    /// File names in the directory, and their formats.
+    /// Sonar file name (in the directory).
     pub sonar: String,
-    pub(crate) sonar_format: SonarFormat,
+    /// Wire format of the sonar file.
+    pub sonar_format: SonarFormat,
     /// DVL file name.
     pub dvl: String,
-    pub(crate) dvl_format: DvlFormat,
+    /// Wire format of the DVL file.
+    pub dvl_format: DvlFormat,
     /// When each dive surfaced (simulated µs since the Unix epoch), in dive order.
     pub dive_ends_us: Vec<u64>,
     /// Whether the whole plan was flown.
     pub completed: bool,
-    pub(crate) duration_s: f64,
+    /// Simulated seconds flown.
+    pub duration_s: f64,
 }
 
 /// One recorded file, decoded a chunk at a time into worker jobs.

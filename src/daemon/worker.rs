@@ -95,7 +95,8 @@ pub struct SnapshotReport {
     pub points: u64,
     /// Occupied bins.
     pub bins: usize,
-    pub(crate) refresh_ms: f64,
+    /// Wall time of the map refresh before the snapshot, ms.
+    pub refresh_ms: f64,
     /// Reconstruction counts.
     pub stream: StreamCounts,
 }
@@ -111,7 +112,8 @@ pub struct StreamCounts {
     pub dvl: u64,
     /// GPS fixes received.
     pub fixes: u64,
-    pub(crate) no_navigation: u64,
+    /// Pings with no pose (no navigation yet, or the track had no record near them).
+    pub no_navigation: u64,
     /// Depth points emitted.
     pub points: u64,
 }
@@ -130,7 +132,8 @@ pub struct DecisionRecord {
     pub figures: Figures,
     /// The hyperparameters after the decision.
     pub hyper: Hyper,
-    pub(crate) relearned: bool,
+    /// Whether the hyperparameters were learned anew at this decision.
+    pub relearned: bool,
     /// The plan made, if any.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub plan_id: Option<u32>,
@@ -171,10 +174,13 @@ pub struct WorkerSetup {
     pub policy: PolicyConfig,
     /// Hyperparameters before any learning (from `[mission]`).
     pub prior: Hyper,
-    pub(crate) learn_min_points: usize,
+    /// Learn hyperparameters only once the worker's point sample holds at least this many
+    /// points (and never on fewer than 3).
+    pub learn_min_points: usize,
     /// Most points the learner looks at.
     pub learn_points: usize,
-    pub(crate) plan_time_limit: Duration,
+    /// Wall-clock limit of plan refinement at a surfacing (`mission.plan_time_limit_s`).
+    pub plan_time_limit: Duration,
     /// Survey origin `[lat, lon]`, degrees.
     pub origin: [f64; 2],
     /// Seed of the map and the learner.

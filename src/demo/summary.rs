@@ -29,9 +29,10 @@ pub struct Summary {
     pub lawnmower: Option<DiveMetrics>,
     /// The overlap arm's figures at the mission's dive count (its last at or before it).
     pub overlap: Option<DiveMetrics>,
-    /// Whole demo and the mission alone, wall seconds.
+    /// Whole demo, wall seconds.
     pub wall_s: f64,
-    pub(crate) mission_wall_s: f64,
+    /// The mission alone (the daemon's flight of it), wall seconds.
+    pub mission_wall_s: f64,
 }
 
 fn pair(m: Option<DiveMetrics>) -> String {

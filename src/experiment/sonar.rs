@@ -25,8 +25,10 @@ pub struct DiveStats {
     pub dvl_records: usize,
     /// Depth points reconstructed.
     pub points: usize,
-    pub(crate) sonar_drops: u64,
-    pub(crate) dvl_drops: u64,
+    /// Drop events of the sonar decoder, every reason (see [`DropCounts`]).
+    pub sonar_drops: u64,
+    /// Drop events of the DVL decoder, every reason (see [`DropCounts`]).
+    pub dvl_drops: u64,
     /// Simulated seconds flown.
     pub duration: f64,
     /// Whether the simulated vehicle finished the dive.

@@ -39,9 +39,12 @@ pub enum NavSource {
 /// What the stream could not use, beside the reconstructor's own counts.
 #[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
 pub struct StreamStats {
-    pub(crate) pings_in: u64,
-    pub(crate) dvl_in: u64,
-    pub(crate) fixes_in: u64,
+    /// Pings taken in.
+    pub pings_in: u64,
+    /// DVL records taken in (also those ignored when poses come from the sonar records).
+    pub dvl_in: u64,
+    /// GPS fixes taken in.
+    pub fixes_in: u64,
     /// Pings with no pose (no navigation yet, or the track had no record near them).
     pub no_navigation: u64,
     /// Pings older than one already reconstructed (the stream is in time order).

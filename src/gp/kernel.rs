@@ -6,7 +6,8 @@ use super::hyper::Hyper;
 /// SE-ARD kernel over the first `dim` coordinates of an [`Input`].
 #[derive(Debug, Clone, PartialEq)]
 pub struct SeArd {
-    pub(crate) signal_var: f64,
+    /// Signal variance σf², m² (the kernel at zero distance).
+    pub signal_var: f64,
     /// `1/ℓ_i` per used dimension.
     pub inv_ls: Vec<f64>,
 }

@@ -208,13 +208,14 @@ pub struct JournalStats {
     pub events: u64,
     /// Payload bytes written this run.
     pub bytes: u64,
-    /// Size of all segment files (both lanes), bytes, and their count.
+    /// Size of all segment files (both lanes), bytes.
     pub bytes_on_disk: u64,
     /// Segment files, both lanes.
     pub segments: u64,
-    /// Group commits done and the wall time of the last one (µs since the epoch).
+    /// Group commits done.
     pub commits: u64,
-    pub(crate) last_commit_wall_us: Option<u64>,
+    /// Wall time of the last group commit, µs since the Unix epoch; `None` before the first.
+    pub last_commit_wall_us: Option<u64>,
     /// Records not journaled (queue full, cap, disk full, write error) and their payload bytes.
     pub dropped_records: u64,
     /// Payload bytes of the records not journaled.

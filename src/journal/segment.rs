@@ -163,10 +163,12 @@ impl SegmentReader {
 pub struct Scan {
     /// Good records read.
     pub records: u64,
-    pub(crate) last_seq: Option<u64>,
+    /// Sequence number of the last good record; `None` when there is none.
+    pub last_seq: Option<u64>,
     /// End of the last good frame (0 when even the magic is bad).
     pub good_len: u64,
-    pub(crate) file_len: u64,
+    /// Size of the segment file, bytes (beyond `good_len`: damage or a torn tail).
+    pub file_len: u64,
 }
 
 /// Read a whole segment, checking every frame.

@@ -84,9 +84,10 @@ pub struct LinkConfig {
     pub accept_mavlink1: bool,
     /// Reopen the link when no valid frame arrived for this long, s.
     pub reopen_after_silence_s: f64,
-    /// First and longest wait between reopen attempts, ms (doubling in between).
+    /// First wait between reopen attempts, ms (doubled after each failed attempt).
     pub reopen_backoff_min_ms: u64,
-    pub(crate) reopen_backoff_max_ms: u64,
+    /// Longest wait between reopen attempts, ms (at least `reopen_backoff_min_ms`).
+    pub reopen_backoff_max_ms: u64,
 }
 
 impl Default for LinkConfig {

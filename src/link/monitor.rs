@@ -37,16 +37,24 @@ pub struct VehicleState {
     pub autopilot_type: Option<(MavAutopilot, MavType)>,
     /// Show modes by name where known (`link.autopilot = "ardusub"`), else as numbers.
     pub mode_names: bool,
-    pub(crate) system_status: Option<MavState>,
-    pub(crate) mission_current: Option<u16>,
-    pub(crate) mission_total: Option<u16>,
-    pub(crate) last_reached: Option<u16>,
-    pub(crate) gps_fix_type: Option<GpsFixType>,
-    pub(crate) satellites: Option<u8>,
-    pub(crate) last_fix: Option<GpsFix>,
+    /// The autopilot's system state (HEARTBEAT `system_status`: STANDBY, ACTIVE, …).
+    pub system_status: Option<MavState>,
+    /// Seq of the mission item being flown (MISSION_CURRENT).
+    pub mission_current: Option<u16>,
+    /// Mission items the autopilot holds (MISSION_CURRENT `total`); `None` when unreported.
+    pub mission_total: Option<u16>,
+    /// Seq of the last item reached (MISSION_ITEM_REACHED) since the mission was set.
+    pub last_reached: Option<u16>,
+    /// GPS fix type of the last GPS_RAW_INT (none, 2D, 3D, RTK, …).
+    pub gps_fix_type: Option<GpsFixType>,
+    /// Satellites visible (GPS_RAW_INT); `None` when unknown.
+    pub satellites: Option<u8>,
+    /// The last usable fix (3D, at the surface).
+    pub last_fix: Option<GpsFix>,
     /// Dives finished (surface point reached) since the mission was set.
     pub dives_finished: usize,
-    pub(crate) last_status_text: Option<String>,
+    /// Text of the last STATUSTEXT.
+    pub last_status_text: Option<String>,
     /// 3D fixes reported while deeper than [`MAX_FIX_DEPTH_M`] (not emitted).
     pub submerged_fixes_ignored: u64,
     /// Usable fixes (3D, at the surface) received.

@@ -97,18 +97,22 @@ impl SessionEvent {
 /// Counters of one session, returned when it ends.
 #[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
 pub struct SessionStats {
-    pub(crate) frames_in: u64,
-    pub(crate) messages_sent: u64,
+    /// Valid frames received from the link.
+    pub frames_in: u64,
+    /// Messages sent on the link.
+    pub messages_sent: u64,
     /// Sends that failed (link down: the protocols' resend timers cover them).
     pub send_errors: u64,
-    pub(crate) events_delivered: u64,
+    /// Events handed to the owner's channel (telemetry and important ones).
+    pub events_delivered: u64,
     /// Telemetry events dropped because the owner's channel was full.
     pub telemetry_dropped: u64,
     /// Most important events ever waiting in the task for room in the channel.
     pub important_backlog_max: usize,
     /// Uploads and read-backs begun.
     pub transfers: u64,
-    pub(crate) approvals: u64,
+    /// Operator approvals begun (each proposal asked about).
+    pub approvals: u64,
     /// Important events still queued when the session ended (the owner stopped reading).
     pub important_undelivered: usize,
 }

@@ -113,9 +113,12 @@ impl std::fmt::Display for Address {
 /// How the link behaves; see [`LinkOptions::from_config`].
 #[derive(Debug, Clone)]
 pub struct LinkOptions {
-    pub(crate) reopen_after_silence: Duration,
-    pub(crate) backoff_min: Duration,
-    pub(crate) backoff_max: Duration,
+    /// Reopen the link when no valid frame arrived for this long.
+    pub reopen_after_silence: Duration,
+    /// First wait between reopen attempts (doubled after each failed attempt).
+    pub backoff_min: Duration,
+    /// Longest wait between reopen attempts.
+    pub backoff_max: Duration,
     /// Frame decoder options (signature key, signed only, MAVLink 1).
     pub decoder: DecoderOptions,
     /// Our system id.

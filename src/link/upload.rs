@@ -31,8 +31,10 @@ pub struct UploadConfig {
     pub item_timeout: Duration,
     /// Resends without progress before failing.
     pub retries: u32,
-    pub(crate) command_timeout: Duration,
-    pub(crate) command_retries: u32,
+    /// Wait for a COMMAND_ACK (arm, start).
+    pub command_timeout: Duration,
+    /// COMMAND_LONG resends without an answer before failing.
+    pub command_retries: u32,
     /// Read the mission back and compare before starting.
     pub verify: bool,
     /// Skip item 0 when comparing (ArduPilot reports its own home there).
@@ -175,8 +177,10 @@ pub enum Outcome {
 pub struct UploadStats {
     /// Item requests received.
     pub requests: u32,
-    pub(crate) duplicate_requests: u32,
-    pub(crate) legacy_requests: u32,
+    /// Requests for an item already requested (the autopilot missed our reply).
+    pub duplicate_requests: u32,
+    /// Requests as MISSION_REQUEST (not MISSION_REQUEST_INT); answered all the same.
+    pub legacy_requests: u32,
     /// Items or messages sent again after a timeout.
     pub resends: u32,
     /// Messages ignored (a request beyond the mission, a stale ACK).

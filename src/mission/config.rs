@@ -162,12 +162,14 @@ pub struct PortsConfig {
     pub sonar: String,
     /// Sidescan wire format: `81s` (Imagenex SportScan records) or `xtf`.
     pub sonar_format: SonarFormat,
-    pub(crate) sonar_baud: u32,
+    /// Sidescan serial baud rate.
+    pub sonar_baud: u32,
     /// DVL serial device.
     pub dvl: String,
     /// DVL wire format: `pd0` (Teledyne RDI) or `wrz` (Water Linked).
     pub dvl_format: DvlFormat,
-    pub(crate) dvl_baud: u32,
+    /// DVL serial baud rate.
+    pub dvl_baud: u32,
 }
 
 impl Default for PortsConfig {

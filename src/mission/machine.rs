@@ -182,12 +182,15 @@ pub struct Settings {
     pub initial: Vec<Dive>,
     /// When to re-plan.
     pub policy: PolicyConfig,
-    pub(crate) upload_attempts: u32,
-    pub(crate) upload_retry_ms: u64,
-    /// Vehicle speed (m/s) and slack (ms) of the surfacing deadline: a batch's dives must end
-    /// within twice their flying time plus the slack.
+    /// Upload attempts per batch of dives before the mission ends with an error.
+    pub upload_attempts: u32,
+    /// Wait between upload attempts, ms.
+    pub upload_retry_ms: u64,
+    /// Vehicle speed, m/s: a batch's dives must end within twice their flying time at this
+    /// speed plus `dive_slack_ms`, else the mission is read back.
     pub speed_mps: f64,
-    pub(crate) dive_slack_ms: u64,
+    /// Slack of that surfacing deadline, ms.
+    pub dive_slack_ms: u64,
 }
 
 /// What a restart needs to carry on: journaled after every change, restored by
@@ -204,7 +207,8 @@ pub struct Saved {
     pub upload: u32,
     /// That batch's dives.
     pub batch: Vec<MissionDive>,
-    pub(crate) batch_done: usize,
+    /// Dives of that batch flown so far (the rest are still to fly).
+    pub batch_done: usize,
     /// Plans made.
     pub plans: u32,
     /// How the mission ended, once it has.

@@ -83,8 +83,10 @@ pub struct Pd0Ensemble {
     pub dvl: DvlRecord,
     /// The frame `velocity_mm_s` is in.
     pub frame: CoordFrame,
-    pub(crate) n_beams: u8,
-    pub(crate) n_cells: u8,
+    /// Beams of the instrument (fixed leader byte 8; beam azimuths are known for 4).
+    pub n_beams: u8,
+    /// Water-profile depth cells per beam (fixed leader byte 9).
+    pub n_cells: u8,
     /// m/s as the instrument used it.
     pub sound_speed: f64,
     /// °C.

@@ -106,7 +106,8 @@ impl Pose {
 /// Counts of what the track could not use, by reason.
 #[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
 pub struct TrackStats {
-    pub(crate) dvl_used: u64,
+    /// DVL records whose velocity the track took (valid, and rotated into the local frame).
+    pub dvl_used: u64,
     /// GPS fixes taken (position resets).
     pub fixes: u64,
     /// Records older than the newest one already taken.

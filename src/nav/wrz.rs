@@ -31,8 +31,10 @@ pub struct Transducer {
     pub velocity: f64,
     /// Distance to the bottom along the beam, m; `None` when invalid (reported −1).
     pub distance: Option<f64>,
-    pub(crate) rssi_dbm: f64,
-    pub(crate) noise_dbm: f64,
+    /// Received signal strength, dBm.
+    pub rssi_dbm: f64,
+    /// Noise spectral density (`nsd`), dBm.
+    pub noise_dbm: f64,
 }
 
 /// One `wrp` dead-reckoning report.

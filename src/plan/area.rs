@@ -112,8 +112,10 @@ fn pieces(t: &Transect, poly: &[[f64; 2]]) -> Vec<Where> {
 /// Where dives may be flown.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Area {
-    pub(crate) outer: Polygon,
-    pub(crate) no_go: Vec<Polygon>,
+    /// The operating polygon the whole track must stay inside.
+    pub outer: Polygon,
+    /// No-go polygons the track must not enter or cross.
+    pub no_go: Vec<Polygon>,
 }
 
 impl Area {

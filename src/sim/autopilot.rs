@@ -41,18 +41,22 @@ struct Upload {
 /// Counters of what the autopilot saw and did, for logs and tests.
 #[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
 pub struct AutopilotStats {
-    pub(crate) frames_in: u64,
+    /// Valid frames received (not dropped by fault injection).
+    pub frames_in: u64,
     /// Incoming frames dropped by fault injection.
     pub dropped_in: u64,
-    /// Outgoing frames dropped / corrupted by fault injection.
+    /// Outgoing frames dropped by fault injection.
     pub dropped_out: u64,
     /// Outgoing frames corrupted by fault injection.
     pub corrupted_out: u64,
-    /// Bytes and frames the frame decoder rejected (garbage, bad CRC, ...).
+    /// Garbage bytes the frame decoder skipped (between frames, starting none).
     pub decoder_garbage_bytes: u64,
-    pub(crate) decoder_dropped_frames: u64,
-    pub(crate) missions_accepted: u64,
-    pub(crate) reboots: u64,
+    /// Frames the frame decoder rejected (bad CRC, unknown message, bad length, …).
+    pub decoder_dropped_frames: u64,
+    /// Uploads completed and accepted (the new mission replaced the old).
+    pub missions_accepted: u64,
+    /// Simulated reboots (`faults.reboot_at`).
+    pub reboots: u64,
     /// Messages not sent during an outage (`faults.silence_at`).
     pub silenced_out: u64,
 }

@@ -108,9 +108,10 @@ pub struct Sim {
     truth: Every,
     ensemble: u32,
     pings: u64,
-    /// Records with a byte flipped on purpose (fault injection), per stream.
+    /// Sonar records with a byte flipped on purpose (fault injection).
     pub corrupted_sonar: u64,
-    pub(crate) corrupted_dvl: u64,
+    /// DVL records with a byte flipped on purpose (fault injection).
+    pub corrupted_dvl: u64,
 }
 
 impl Sim {
@@ -289,9 +290,10 @@ pub struct Recording {
     pub dvl: Vec<u8>,
     /// The true vehicle state at each record.
     pub truth: Vec<TruthRow>,
-    /// Mission items reached, in order, and when (simulated µs since the Unix epoch).
+    /// Mission items reached, in order.
     pub reached: Vec<usize>,
-    pub(crate) reached_us: Vec<u64>,
+    /// When each of them was reached, simulated µs since the Unix epoch.
+    pub reached_us: Vec<u64>,
     /// Whether the whole mission was flown.
     pub completed: bool,
     /// Simulated seconds flown.

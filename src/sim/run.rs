@@ -28,7 +28,8 @@ pub struct LiveOptions {
     pub duration: Option<f64>,
     /// Write the three device paths to this file (TOML, keys `sonar`, `dvl`, `autopilot`).
     pub ports_file: Option<PathBuf>,
-    pub(crate) truth_dir: Option<PathBuf>,
+    /// Write ground truth here: `bed.asc` and `trajectory.csv`.
+    pub truth_dir: Option<PathBuf>,
     /// Fly this plan from the start, without waiting for an upload (the autopilot link still
     /// runs; an uploaded mission replaces it).
     pub plan: Option<crate::plan::PlanFile>,
@@ -61,10 +62,11 @@ impl Ports {
 /// What a run did, for its last line.
 #[derive(Debug, Clone, Default)]
 pub struct Summary {
-    pub(crate) simulated_s: f64,
+    /// Simulated seconds of the run.
+    pub simulated_s: f64,
     /// Wall seconds of the run.
     pub wall_s: f64,
-    /// Per stream (sonar, dvl, autopilot): bytes written, records dropped on a full line.
+    /// Per stream (sonar, dvl, autopilot): bytes written.
     pub written: [u64; 3],
     /// Per stream (sonar, dvl, autopilot): records dropped on a full line.
     pub dropped: [u64; 3],

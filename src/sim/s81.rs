@@ -26,7 +26,8 @@ pub struct RecordInfo {
     pub range: u8,
     /// Pings per second.
     pub ping_rate: f64,
-    pub(crate) high_frequency: bool,
+    /// High (800 kHz, true) or low (330 kHz) frequency head, as recorded.
+    pub high_frequency: bool,
 }
 
 /// Encode one record. `prev_len` is the byte offset back to the previous record's start

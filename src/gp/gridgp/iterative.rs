@@ -64,7 +64,9 @@ pub struct IterativeState {
 pub struct IterativeReport {
     /// Iterations run.
     pub iterations: usize,
-    pub(crate) converged: bool,
+    /// Whether the final true residual is within 10 × [`IterativeSettings::tol`] (if not, the
+    /// last iterate is used, with a warning).
+    pub converged: bool,
     /// `|r|/|b|` at the end, worse of the two right-hand sides.
     pub residual: f64,
     /// Windows factorised (the others held no data: `P = I` there).
