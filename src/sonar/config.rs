@@ -99,6 +99,15 @@ pub struct ReconConfig {
     pub regional_slope_no_dvl_deg: f64,
     /// 1σ of the nadir anchor (altimeter + depth sensor), m.
     pub anchor_std: f64,
+    /// Prior 1σ of a ping's log gain calibrated on a DVL anchor: the fitted gain is shrunk
+    /// toward 1 by this against the local relief's share of the anchor's miss.
+    pub gain_log_std: f64,
+    /// What the survey has mapped well (nadir and points within `swath_memory_reach` of the
+    /// track, with DVL anchors) is kept on a grid of this cell size, m, and anchors later
+    /// passes whose far range crosses it; 0 = off.
+    pub swath_memory_cell: f64,
+    /// Ground range from the track within which points are kept for that, m.
+    pub swath_memory_reach: f64,
     /// Extra growth of the 1σ depth error per metre of ground range (model error the
     /// fusion does not see), m/m.
     pub noise_growth: f64,
@@ -152,6 +161,9 @@ impl Default for ReconConfig {
             regional_slope_deg: 3.0,
             regional_slope_no_dvl_deg: 10.0,
             anchor_std: 0.05,
+            gain_log_std: 0.22,
+            swath_memory_cell: 0.5,
+            swath_memory_reach: 5.0,
             noise_growth: 0.02,
             shadow_std: 0.3,
             sonar_nav_std: 2.0,
@@ -250,6 +262,9 @@ impl ReconConfig {
             return Err("recon.albedo_std must be in [0, 1)".into());
         }
         positive(self.albedo_length, "albedo_length")?;
+        finite_ge0(self.swath_memory_cell, "swath_memory_cell")?;
+        positive(self.gain_log_std, "gain_log_std")?;
+        finite_ge0(self.swath_memory_reach, "swath_memory_reach")?;
         positive(self.relief_length, "relief_length")?;
         if !(self.relief_min_slope_deg > 0.0 && self.relief_min_slope_deg < 45.0) {
             return Err("recon.relief_min_slope_deg must be in (0, 45)".into());

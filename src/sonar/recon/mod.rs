@@ -15,6 +15,7 @@ pub mod fuse;
 pub mod geometry;
 mod inputs;
 mod integrate;
+mod mapped;
 pub mod pattern;
 mod profile;
 pub mod relief;
@@ -78,6 +79,8 @@ pub struct ReconStats {
     /// Sides with no clear water-to-bed step (not dropped: the altitude anchors them).
     pub sides_without_first_return: u64,
     pub anchors_used: u64,
+    /// Profile samples anchored on what an earlier pass mapped near its track.
+    pub mapped_anchors: u64,
     /// Sides with a DVL anchor on which this ping's gain was calibrated.
     pub sides_gain_calibrated: u64,
     /// Sides with a DVL anchor that did not determine the gain (the profile's depth there
@@ -209,6 +212,8 @@ pub struct Reconstructor {
     dvl_seen: bool,
     obs: Vec<fuse::Obs>,
     fused: Vec<(f64, f64)>,
+    /// What earlier passes mapped well near their tracks (anchors for far range).
+    mapped: mapped::SwathMemory,
 }
 
 impl Reconstructor {
@@ -257,6 +262,7 @@ impl Reconstructor {
             dvl_seen: false,
             obs: Vec::new(),
             fused: Vec::new(),
+            mapped: mapped::SwathMemory::new(cfg.swath_memory_cell),
             cfg,
             frame,
         }

@@ -10,6 +10,10 @@ use crate::sonar::Ping;
 /// Largest relative reflectivity offset the along-track normalisation divides out.
 const ALBEDO_MAX: f64 = 0.25;
 
+/// A mapped depth anchors a profile only where it lies at least this fraction of the nadir's
+/// depth below the sonar.
+const MAPPED_MIN_BELOW: f64 = 0.3;
+
 impl Reconstructor {
     pub(super) fn invert(
         &mut self,
@@ -51,14 +55,23 @@ impl Reconstructor {
         // Between the DVL footprints the bed is not a straight line: the nadir depth
         // interpolated there is off by the relief the prior expects between them.
         var0 += bridge_var(prior, g.nadir_between.0, g.nadir_between.1);
+        // Without DVL anchors nothing absolute beside the track checks the fusion (see
+        // below): the points follow the shading-only profile.
+        let fused_depth = self.dvl_seen;
+        let reach = self.cfg.swath_memory_reach;
+        let remember = fused_depth && self.mapped.is_on();
         // The nadir point itself.
-        out.push(DepthPoint {
+        let nadir = DepthPoint {
             x: g.sx + g.v0 * g.sin_p * g.fwd.0,
             y: g.sy + g.v0 * g.sin_p * g.fwd.1,
             depth: g.sz + g.v0 * g.cos_p,
             noise_var: Some(var0),
             t: Some(t),
-        });
+        };
+        if remember {
+            self.mapped.add(nadir.x, nadir.y, nadir.depth, var0, t);
+        }
+        out.push(nadir);
         self.stats.points += 1;
         for si in 0..2 {
             self.smooth_shading(si, g);
@@ -101,7 +114,19 @@ impl Reconstructor {
                                 None => break,
                             }
                         }
-                        gains[si] = (0.5 * (lo + hi)).exp();
+                        // The anchor's miss is partly local relief between nadir and
+                        // the footprint, not gain: shrink the fitted log gain toward 1 by
+                        // its prior against that relief's variance (as a miss, through the
+                        // profile's sensitivity to the gain). On planes the relief prior is
+                        // small and the fit stands; on rough beds a gain fitted to the relief
+                        // would bend the whole far range.
+                        let fit = 0.5 * (lo + hi);
+                        let sens = (m_hi - m_lo) / 4f64.ln();
+                        let relief =
+                            ou_increment_var(prior, far.ground_range) + far.std * far.std + var0;
+                        let pg = self.cfg.gain_log_std.powi(2);
+                        let k = pg / (pg + relief / (sens * sens).max(1e-12));
+                        gains[si] = (k * fit).exp();
                         self.stats.sides_gain_calibrated += 1;
                         self.prof_lo = prof_lo;
                     }
@@ -131,6 +156,42 @@ impl Reconstructor {
             }));
             let n_anchors = self.place_anchors(anchors, side, z0);
             self.stats.anchors_used += n_anchors;
+            if remember && !self.mapped.is_empty() {
+                // Beyond the reach, where an earlier pass mapped the bed well: an anchor
+                // (once per cell crossed), with the relief inside a cell and both passes'
+                // position error on top of the mapped variance.
+                let slope2 = prior.slope_var + prior.regional_var;
+                let c = self.mapped.cell();
+                let extra = slope2 * (c * c / 6.0 + 2.0 * pos_var);
+                let mut last = None;
+                for (o, p) in self.obs.iter_mut().zip(&self.prof[si]) {
+                    if o.u <= reach || !o.z.is_nan() || !p.v.is_finite() {
+                        continue;
+                    }
+                    let x = g.sx + s * o.u * g.stbd.0 + p.v * g.sin_p * g.fwd.0;
+                    let y = g.sy + s * o.u * g.stbd.1 + p.v * g.sin_p * g.fwd.1;
+                    let Some(key) = self.mapped.key(x, y) else {
+                        continue;
+                    };
+                    if last == Some(key) {
+                        continue;
+                    }
+                    last = Some(key);
+                    // A bed nearly level with the sonar (or above it) is not what a
+                    // sidescan looking down sees at that range (a steep up-slope beside an
+                    // earlier line: on plane-25 such anchors made the far range 3 m too
+                    // shallow): only beds at least 0.3 × this ping's nadir depth below it.
+                    if let Some((z, var)) = self
+                        .mapped
+                        .get(key, t)
+                        .filter(|(z, _)| *z - g.sz > MAPPED_MIN_BELOW * g.v0 * g.cos_p)
+                    {
+                        o.z = z - z0;
+                        o.z_var = var + extra;
+                        self.stats.mapped_anchors += 1;
+                    }
+                }
+            }
             self.smoother.run(&self.obs, prior, var0, &mut self.fused);
             // Not iterated: placing the samples on the fused profile and re-reading their
             // slopes at the depression seen there (as tried on the way to issue 12) helps
@@ -143,7 +204,6 @@ impl Reconstructor {
             // There the points follow the shading-only profile (its own Wiener shrink per
             // sample) and the fusion, with the wide `regional_slope_no_dvl_deg` prior, says
             // only how uncertain they are.
-            let fused_depth = self.dvl_seen;
             let ends = gain_ends[si].take();
             for ((p, o), &(dz, zvar)) in self.prof[si]
                 .iter()
@@ -168,13 +228,17 @@ impl Reconstructor {
                 if p.after_shadow {
                     var += shadow_var;
                 }
-                out.push(DepthPoint {
+                let pt = DepthPoint {
                     x: g.sx + s * u * g.stbd.0 + v * g.sin_p * g.fwd.0,
                     y: g.sy + s * u * g.stbd.1 + v * g.sin_p * g.fwd.1,
                     depth: g.sz + v * g.cos_p,
                     noise_var: Some(var),
                     t: Some(t),
-                });
+                };
+                if remember && u <= reach {
+                    self.mapped.add(pt.x, pt.y, pt.depth, var, t);
+                }
+                out.push(pt);
                 self.stats.points += 1;
             }
         }
@@ -313,13 +377,18 @@ impl Reconstructor {
 /// exactly). For a process with stationary increments the departure at the point is
 /// `(q·γ(p) + p·γ(q) − p·q·γ(p+q)/(p+q)) / (p+q)` (0 at either end).
 fn bridge_var(prior: fuse::ReliefPrior, p: f64, q: f64) -> f64 {
-    let l = prior.length.max(0.05);
-    let gamma = |d: f64| 2.0 * prior.slope_var * l * l * (d / l - 1.0 + (-d / l).exp());
+    let gamma = |d: f64| ou_increment_var(prior, d);
     let w = p + q;
     if !(p > 0.0 && q > 0.0 && w.is_finite()) {
         return 0.0;
     }
     ((q * gamma(p) + p * gamma(q) - p * q * gamma(w) / w) / w).max(0.0)
+}
+
+/// Variance `γ(d)` of the local relief's depth increment over a lag `d` (see [`bridge_var`]).
+fn ou_increment_var(prior: fuse::ReliefPrior, d: f64) -> f64 {
+    let l = prior.length.max(0.05);
+    2.0 * prior.slope_var * l * l * (d / l - 1.0 + (-d / l).exp())
 }
 
 /// Centred moving mean of the finite values within ±`half` (NaN where there are none);

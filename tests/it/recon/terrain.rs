@@ -384,33 +384,37 @@ fn terrain_report() {
 /// (depths unchanged): the in-2σ lows below are recon4's, except where a side's DVL anchor
 /// does not determine its gain, whose points now carry the spread of the gain range (the
 /// lead, after recon5 traced it; depths unchanged: plane-25 and channels).
+/// `recon6`: the per-ping gain fitted to the farthest DVL anchor is shrunk toward 1 as far as
+/// local relief could explain the anchor's miss (`gain_log_std`), and the nadir and near-track
+/// points (≤ 5 m) are kept on a grid that anchors a later line's far range where it crosses
+/// an earlier track (`swath_memory_cell`; the flight here has 2 lines 25 m apart, so about a
+/// quarter of the far-range points get such anchors — a single line gets none). Figures below
+/// are recon6's (per-seed ratio spread in brackets); rough beds are still above the 0.5.
 pub const BOUNDS: [(&str, f64, f64, f64, f64); 11] = [
-    // 0.15 m absolute (checked < 0.2 below) / bias 0.02 / 100 %.
+    // 0.12 m absolute (checked < 0.2 below) / bias 0.01 / 100 %.
     ("plane-0", f64::INFINITY, 0.2, 0.9, 1.0),
-    // 0.22 / 0.12 / 99 %.
-    ("plane-5", 0.3, 0.2, 0.9, 1.0),
-    // 0.32 / 0.18 (far range too deep) / 100 % (recon4, the tilt variance; was 86 %: now
-    // too wide at 15-30 m).
-    ("plane-10", 0.4, 0.3, 0.95, 1.0),
-    // 0.36 / 0.43 (not met) / 98 % at 20–30 m (recon4; was 68 %, per seed 98 %).
-    ("plane-15", 0.45, 0.5, 0.95, 1.0),
-    // 0.50 / 0.91 (not met) / 100 % in every band (the undetermined gain's spread; recon4
-    // 82 % at 20–30 m, per seed 59–97 %; was 5 %).
+    // 0.18 (0.17-0.19; was 0.22) / 0.17 (was 0.12: the map anchors pull the far range a
+    // little shallow) / 100 %.
+    ("plane-5", 0.25, 0.2, 0.9, 1.0),
+    // 0.27 (0.27-0.28; was 0.32) / 0.25 (was 0.18, 15-20 m too shallow) / 100 %.
+    ("plane-10", 0.32, 0.3, 0.95, 1.0),
+    // 0.33 (0.32-0.34; was 0.36) / 0.34 (was 0.43; not met) / 99 %.
+    ("plane-15", 0.38, 0.4, 0.95, 1.0),
+    // 0.50 / 0.91 (not met; unchanged: its up-slope side's gain is undetermined and the map
+    // anchors there lie level with the sonar, not used) / 100 % in every band.
     ("plane-25", 0.6, 1.1, 0.95, 1.0),
-    // 1.51 (was 1.67) / 0.02 / 99 %: 0.23 m against a flat guess of 0.15 m.
-    ("fractal-gentle", 1.6, 0.2, 0.9, 1.0),
-    // 1.04 (was 1.15) / 0.06 / 97 % (recon4, the nadir's bridge variance; was 91 %, its
-    // near band; per seed 95–98 %).
-    ("fractal-moderate", 1.12, 0.2, 0.94, 1.0),
-    // 1.01 (was 1.20) / 0.07 / 87 % (recon4, per seed 85–86 %; was 84 %).
-    ("fractal-rugged", 1.1, 0.2, 0.84, 1.0),
-    // 1.08 (was 1.15) / 0.50 / 90 % (the undetermined gain's spread, per seed 87–99 %;
-    // recon4 87 %; was 69 %).
-    ("channels", 1.15, 0.6, 0.88, 1.0),
-    // 0.93 (was 1.09) / 0.05 / 96 % (was 87 %).
-    ("terraces", 1.0, 0.2, 0.9, 1.0),
-    // 0.97 (was 1.08) / 0.11 / 97 % (recon4, per seed 91–96 %; was 88 %).
-    ("mixed", 1.05, 0.2, 0.93, 1.0),
+    // 1.21 (1.10-1.28; was 1.51) / 0.02 / 100 %: 0.18 m against a flat guess of 0.15 m.
+    ("fractal-gentle", 1.3, 0.2, 0.9, 1.0),
+    // 0.81 (0.71-0.86; was 1.04) / 0.05 / 97 %.
+    ("fractal-moderate", 0.88, 0.2, 0.94, 1.0),
+    // 0.71 (0.63-0.78; was 1.01) / 0.12 / 94 % (was 87 %).
+    ("fractal-rugged", 0.78, 0.2, 0.9, 1.0),
+    // 0.85 (0.61-1.16; was 1.08) / 0.30 (was 0.50) / 91 %.
+    ("channels", 0.92, 0.4, 0.88, 1.0),
+    // 0.74 (0.69-0.77; was 0.93) / 0.01 / 98 %.
+    ("terraces", 0.8, 0.2, 0.9, 1.0),
+    // 0.64 (0.56-0.84; was 0.97) / 0.07 / 97 %.
+    ("mixed", 0.7, 0.2, 0.93, 1.0),
 ];
 
 pub fn check(
