@@ -164,7 +164,7 @@ impl Default for ReconConfig {
             gain_log_std: 0.22,
             swath_memory_cell: 0.5,
             swath_memory_reach: 5.0,
-            noise_growth: 0.02,
+            noise_growth: 0.01,
             shadow_std: 0.3,
             sonar_nav_std: 2.0,
             dvl_beam_angle_deg: 20.0,

@@ -390,6 +390,10 @@ fn terrain_report() {
 /// an earlier track (`swath_memory_cell`; the flight here has 2 lines 25 m apart, so about a
 /// quarter of the far-range points get such anchors — a single line gets none). Figures below
 /// are recon6's (per-seed ratio spread in brackets); rough beds are still above the 0.5.
+/// Then `noise_growth` 0.02 → 0.01 m/m (depths unchanged): the rough beds' in-2σ shares came
+/// into 90–98 % in most bands (moderate 95–98 %, rugged 92–95 %, channels 90–96 %, terraces
+/// 96–100 %, mixed 97–99 %); planes and fractal-gentle stay at ~100 %, their σ is the gain
+/// and tilt spreads.
 pub const BOUNDS: [(&str, f64, f64, f64, f64); 11] = [
     // 0.12 m absolute (checked < 0.2 below) / bias 0.01 / 100 %.
     ("plane-0", f64::INFINITY, 0.2, 0.9, 1.0),
