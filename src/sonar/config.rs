@@ -111,6 +111,9 @@ pub struct ReconConfig {
     /// Extra growth of the 1σ depth error per metre of ground range (model error the
     /// fusion does not see), m/m.
     pub noise_growth: f64,
+    /// The same without DVL anchors (the points follow the shading-only profile, which
+    /// nothing absolute beside the track checks), m/m.
+    pub noise_growth_no_dvl: f64,
     /// Extra 1σ (m) for points beyond a shadow, where the bed hidden in it is a guess.
     pub shadow_std: f64,
     /// 1σ of the horizontal position carried by sonar records (XTF nav), m; it enters a
@@ -165,6 +168,7 @@ impl Default for ReconConfig {
             swath_memory_cell: 0.5,
             swath_memory_reach: 5.0,
             noise_growth: 0.01,
+            noise_growth_no_dvl: 0.02,
             shadow_std: 0.3,
             sonar_nav_std: 2.0,
             dvl_beam_angle_deg: 20.0,
@@ -280,6 +284,7 @@ impl ReconConfig {
         }
         positive(self.anchor_std, "anchor_std")?;
         finite_ge0(self.noise_growth, "noise_growth")?;
+        finite_ge0(self.noise_growth_no_dvl, "noise_growth_no_dvl")?;
         finite_ge0(self.shadow_std, "shadow_std")?;
         finite_ge0(self.sonar_nav_std, "sonar_nav_std")?;
         if !(self.dvl_beam_angle_deg > 0.0 && self.dvl_beam_angle_deg < 60.0) {

@@ -26,7 +26,6 @@ impl Reconstructor {
         self.stats.pings_used += 1;
         let t = ping.t_us as f64 * 1e-6;
         let mut var0 = self.cfg.anchor_std.powi(2);
-        let growth = self.cfg.noise_growth;
         let shadow_var = self.cfg.shadow_std.powi(2);
         let tan_max2 = self.cfg.max_slope_deg.to_radians().tan().powi(2);
         let pos_var = if pose.pos_std.is_finite() {
@@ -58,6 +57,12 @@ impl Reconstructor {
         // Without DVL anchors nothing absolute beside the track checks the fusion (see
         // below): the points follow the shading-only profile.
         let fused_depth = self.dvl_seen;
+        // ...and the shading-only profile's model error grows faster with range.
+        let growth = if fused_depth {
+            self.cfg.noise_growth
+        } else {
+            self.cfg.noise_growth_no_dvl
+        };
         let reach = self.cfg.swath_memory_reach;
         let remember = fused_depth && self.mapped.is_on();
         // The nadir point itself.
