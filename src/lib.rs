@@ -87,6 +87,7 @@
 //!   since the Unix epoch, `f64` seconds inside maths; variance is of the latent depth (no
 //!   observation noise), m².
 
+#![warn(missing_docs)]
 pub mod cli;
 pub mod config;
 pub mod csvtext;

@@ -4,7 +4,9 @@
 /// Imagenex `.81S` only position, heading and speed). Angles in degrees, lengths in metres.
 #[derive(Debug, Clone, Copy, Default, PartialEq)]
 pub struct PingNav {
+    /// Latitude, degrees north (WGS84).
     pub lat: Option<f64>,
+    /// Longitude, degrees east (WGS84).
     pub lon: Option<f64>,
     /// Sensor depth below the surface.
     pub depth: Option<f64>,
@@ -41,6 +43,7 @@ pub struct Ping {
     pub frequency_hz: Option<f64>,
     /// Sound speed used by the sonar, m/s, when the record says.
     pub sound_speed: Option<f64>,
+    /// What the record says of its own position and attitude.
     pub nav: PingNav,
 }
 

@@ -49,7 +49,9 @@ const KNOT: f64 = 1852.0 / 3600.0;
 const MONTHS: [&str; 12] = [
     "JAN", "FEB", "MAR", "APR", "MAY", "JUN", "JUL", "AUG", "SEP", "OCT", "NOV", "DEC",
 ];
+/// The SportScan's low acoustic frequency (the record's frequency flag clear), Hz.
 pub const LOW_FREQUENCY_HZ: f64 = 330e3;
+/// The SportScan's high acoustic frequency (the record's frequency flag set), Hz.
 pub const HIGH_FREQUENCY_HZ: f64 = 800e3;
 
 /// SportScan format state: once a `.81S` record has been seen the input is a file, and a
@@ -63,6 +65,7 @@ pub struct SportScan {
 pub type S81Decoder = Framed<SportScan>;
 
 impl S81Decoder {
+    /// A decoder that has seen nothing yet.
     pub fn s81() -> Self {
         Framed::new(SportScan::default())
     }

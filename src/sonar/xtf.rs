@@ -50,24 +50,32 @@ const KNOWN_TYPES: [u8; 56] = [
 pub struct ChanInfo {
     /// 0 subbottom, 1 port, 2 starboard, 3 bathymetry.
     pub type_of_channel: u8,
+    /// Index among the channels of the same type.
     pub sub_channel: u8,
+    /// Bytes per sample (1, 2 or 4).
     pub bytes_per_sample: u16,
     /// Pre-X41 writers put the sample count here.
     pub legacy_samples: u32,
+    /// The channel's name (up to its first NUL, trimmed).
     pub name: String,
     /// kHz.
     pub frequency_khz: f32,
+    /// XTF sample format code (0 = legacy: `bytes_per_sample` decides).
     pub sample_format: u8,
 }
 
 /// What the XTF file header says (kept by the decoder, available via [`XtfDecoder::format`]).
 #[derive(Debug, Clone, PartialEq)]
 pub struct XtfHeader {
+    /// The file header's system type byte, as written.
     pub system_type: u8,
+    /// The program that wrote the file.
     pub recording_program: String,
+    /// The sonar the file says it came from.
     pub sonar_name: String,
     /// 0 = metres (projected), 3 = degrees lat/lon.
     pub nav_units: u16,
+    /// The header's channel table, in file order.
     pub channels: Vec<ChanInfo>,
     /// Indices into `channels` of the sidescan (port/starboard) channels, in order.
     pub sonar_channels: Vec<usize>,
@@ -92,6 +100,7 @@ impl Default for Xtf {
 }
 
 impl Xtf {
+    /// The file header, once it has been read.
     pub fn header(&self) -> Option<&XtfHeader> {
         self.header.as_ref()
     }

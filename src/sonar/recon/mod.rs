@@ -11,14 +11,14 @@
 //! Streaming and pure: [`Reconstructor::push_ping`] takes one ping and its pose; the first
 //! `warmup_pings` are held back (bounded) until the pattern is learned, then released.
 
-pub mod fuse;
-pub mod geometry;
+pub(crate) mod fuse;
+pub(crate) mod geometry;
 mod inputs;
 mod integrate;
 mod mapped;
 pub mod pattern;
 mod profile;
-pub mod relief;
+pub(crate) mod relief;
 
 pub use inputs::{dvl_anchors, port_stored_far_first, pose_from_ping_nav};
 
@@ -35,7 +35,9 @@ use relief::ReliefStats;
 /// Which side of the vehicle.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Side {
+    /// Left of the track, looking forward.
     Port = 0,
+    /// Right of the track, looking forward.
     Starboard = 1,
 }
 
@@ -52,6 +54,7 @@ impl Side {
 /// corrected to pass through it.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Anchor {
+    /// The side whose profile it anchors.
     pub side: Side,
     /// Horizontal distance across-track from the sonar, m.
     pub ground_range: f64,
@@ -64,7 +67,9 @@ pub struct Anchor {
 /// What happened to the input, by reason.
 #[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
 pub struct ReconStats {
+    /// Pings taken in.
     pub pings: u64,
+    /// Pings that gave a profile (the rest are counted by the `dropped_*` reasons).
     pub pings_used: u64,
     /// Empty sides, non-finite or inverted range, non-finite pose.
     pub dropped_bad_geometry: u64,
@@ -78,6 +83,7 @@ pub struct ReconStats {
     pub altitude_from_sonar: u64,
     /// Sides with no clear water-to-bed step (not dropped: the altitude anchors them).
     pub sides_without_first_return: u64,
+    /// DVL anchors placed on a profile.
     pub anchors_used: u64,
     /// Profile samples anchored on what an earlier pass mapped near its track.
     pub mapped_anchors: u64,
@@ -87,10 +93,16 @@ pub struct ReconStats {
     /// does not cross the anchor for gains 0.5–2, e.g. an anchor near nadir on an up-slope):
     /// they keep gain 1, and their points carry the depth spread of the whole gain range.
     pub sides_gain_undetermined: u64,
+    /// Samples inside the water column (slant range within the altitude or before the
+    /// first bottom return).
     pub samples_water_column: u64,
+    /// Samples in acoustic shadow: no slope of their own (the profile carries on).
     pub samples_shadow: u64,
+    /// Non-finite intensities (set to missing, not used).
     pub samples_non_finite: u64,
+    /// Samples beyond the ground range the profile is integrated to (`recon.max_ground_range`).
     pub samples_beyond_range: u64,
+    /// Depth points delivered.
     pub points: u64,
 }
 
@@ -268,10 +280,12 @@ impl Reconstructor {
         }
     }
 
+    /// What happened to the input so far, by reason.
     pub fn stats(&self) -> ReconStats {
         self.stats
     }
 
+    /// The settings it runs with.
     pub fn config(&self) -> &ReconConfig {
         &self.cfg
     }

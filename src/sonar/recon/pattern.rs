@@ -30,6 +30,7 @@ pub struct BeamPattern {
 const MIN_WEIGHT: f64 = 8.0;
 
 impl BeamPattern {
+    /// An empty pattern of `bins` bins over sin β in [0, 1), forgetting over ~`memory_pings`.
     pub fn new(bins: usize, memory_pings: f64) -> Self {
         let bins = bins.max(2);
         BeamPattern {
@@ -187,6 +188,8 @@ pub struct RangeGain {
 }
 
 impl RangeGain {
+    /// An empty gain over slant ranges 0–`max_range` in `bin_m` bins, forgetting over
+    /// ~`memory_pings`.
     pub fn new(max_range: f64, bin_m: f64, memory_pings: f64) -> Self {
         let n = ((max_range / bin_m).ceil().clamp(1.0, 1e6) as usize).max(1);
         let bin_m = if bin_m > 0.0 { bin_m } else { 1.0 };
@@ -209,6 +212,7 @@ impl RangeGain {
         }
     }
 
+    /// End of one ping's samples: age the sums (exponential memory), rebuild the table.
     pub fn end_ping(&mut self) {
         for (s, w) in self.sum.iter_mut().zip(self.weight.iter_mut()) {
             *s *= self.keep;
@@ -217,11 +221,13 @@ impl RangeGain {
         self.rebuild();
     }
 
+    /// Forget all samples (the table stays until the next rebuild).
     pub fn clear_moments(&mut self) {
         self.sum.iter_mut().for_each(|v| *v = 0.0);
         self.weight.iter_mut().for_each(|v| *v = 0.0);
     }
 
+    /// Rebuild the table from the sums (NaN where a bin has too little weight).
     pub fn rebuild(&mut self) {
         for b in 0..self.sum.len() {
             self.table[b] = if self.weight[b] >= MIN_WEIGHT {
