@@ -204,7 +204,7 @@ pub fn run(args: Args, cfg: &Config) -> anyhow::Result<()> {
         st.dropped_no_pattern
     );
     println!(
-        "samples: water column {}, shadow {}, non-finite {}, beyond range {}; altitude from the sonar in {} pings; {} DVL anchors (gain calibrated on {} sides, not determined by the anchor on {})",
+        "samples: water column {}, shadow {}, non-finite {}, beyond range {}; altitude from the sonar in {} pings; {} DVL anchors (gain calibrated on {} sides, not determined by the anchor on {}); {} anchors from earlier lines",
         st.samples_water_column,
         st.samples_shadow,
         st.samples_non_finite,
@@ -212,7 +212,8 @@ pub fn run(args: Args, cfg: &Config) -> anyhow::Result<()> {
         st.altitude_from_sonar,
         st.anchors_used,
         st.sides_gain_calibrated,
-        st.sides_gain_undetermined
+        st.sides_gain_undetermined,
+        st.mapped_anchors
     );
     if points.is_empty() {
         println!("points: 0 written to {}", args.out.display());

@@ -104,9 +104,9 @@ fn demo_flies_a_short_mission_and_writes_a_report_that_agrees_with_it() {
         (said_flat - flat).abs() < 0.05 + 0.1 * flat,
         "{said_flat} vs {flat}"
     );
-    // Measured at this budget (paper site, seeds 1–5): 0.49–0.54 m against a flat guess of
+    // Measured at this budget (paper site, seeds 1–5): 0.47–0.56 m against a flat guess of
     // 1.73 m. (With one initial line and two planned, `--budget 3`, most of the bed is never
-    // seen and the map, following the exact GP, ends near the flat guess: 1.67–1.93 m.)
+    // seen and the map, following the exact GP, ends near the flat guess: 1.45–1.83 m.)
     assert!(rmse < 0.5 * flat, "map RMSE {rmse} m, flat guess {flat} m");
     // Line 3: the daemon's total variance is the one in mission.json.
     let tv = number_after(lines[2], "total variance:");

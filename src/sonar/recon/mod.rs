@@ -3,7 +3,7 @@
 //! Per ping and side the intensities are decimated; the first bottom return ends the nadir
 //! gap and is cross-checked against the nav altitude; the beam pattern `K·R·Φ(β)` is learned
 //! online with a range gain ([`pattern`]); each sample's shading `cos θ = I / (G·K·R·Φ)`
-//! gives the slope ([`geometry::slope_from_shading`], shrunk toward flat by the measured
+//! gives the slope (`geometry::slope_from_shading`, shrunk toward flat by the measured
 //! shading noise) and the profile is integrated outward from the nadir
 //! anchor (vehicle depth + altitude), corrected onto any DVL beam anchors, and given a noise
 //! variance that grows with distance from the nearest anchor. Shadows yield no points.
