@@ -140,6 +140,16 @@ struct PingGeom {
 }
 
 impl PingGeom {
+    /// Local-frame (x, y) of the bed point at ground range `u` on side `s` and fan-plane depth
+    /// `v` below the sonar (the fan tilts fore and aft with pitch).
+    #[inline]
+    fn place(&self, s: f64, u: f64, v: f64) -> (f64, f64) {
+        (
+            self.sx + s * u * self.stbd.0 + v * self.sin_p * self.fwd.0,
+            self.sy + s * u * self.stbd.1 + v * self.sin_p * self.fwd.1,
+        )
+    }
+
     /// `sin(β − side·roll)`: the pattern key of a point at depression `sin β` on side `s`.
     #[inline]
     fn key(&self, s: f64, sin_b: f64) -> f64 {

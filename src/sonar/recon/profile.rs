@@ -66,9 +66,10 @@ impl Reconstructor {
         let reach = self.cfg.swath_memory_reach;
         let remember = fused_depth && self.mapped.is_on();
         // The nadir point itself.
+        let (x, y) = g.place(0.0, 0.0, g.v0);
         let nadir = DepthPoint {
-            x: g.sx + g.v0 * g.sin_p * g.fwd.0,
-            y: g.sy + g.v0 * g.sin_p * g.fwd.1,
+            x,
+            y,
             depth: g.sz + g.v0 * g.cos_p,
             noise_var: Some(var0),
             t: Some(t),
@@ -173,8 +174,7 @@ impl Reconstructor {
                     if o.u <= reach || !o.z.is_nan() || !p.v.is_finite() {
                         continue;
                     }
-                    let x = g.sx + s * o.u * g.stbd.0 + p.v * g.sin_p * g.fwd.0;
-                    let y = g.sy + s * o.u * g.stbd.1 + p.v * g.sin_p * g.fwd.1;
+                    let (x, y) = g.place(s, o.u, p.v);
                     let Some(key) = self.mapped.key(x, y) else {
                         continue;
                     };
@@ -233,9 +233,10 @@ impl Reconstructor {
                 if p.after_shadow {
                     var += shadow_var;
                 }
+                let (x, y) = g.place(s, u, v);
                 let pt = DepthPoint {
-                    x: g.sx + s * u * g.stbd.0 + v * g.sin_p * g.fwd.0,
-                    y: g.sy + s * u * g.stbd.1 + v * g.sin_p * g.fwd.1,
+                    x,
+                    y,
                     depth: g.sz + v * g.cos_p,
                     noise_var: Some(var),
                     t: Some(t),
