@@ -6,7 +6,7 @@ mod common;
 use common::cpu_seconds;
 use criterion::{criterion_group, criterion_main, BatchSize, Criterion};
 
-use bathyplan::gp::example::{example_points, sonar_points, Swath, Track};
+use bathyplan::gp::example::{example_points, sonar_points, Line, Sampling};
 use bathyplan::gp::learn::{learn, LearnOptions};
 use bathyplan::gp::{DepthMap, Hyper, MapConfig, MapMethod, TrainingSet};
 use bathyplan::grid::Grid;
@@ -19,11 +19,11 @@ fn hyper() -> Hyper {
 
 /// ~20,000 sonar-like points over the 100 m × 50 m paper site: four tracks.
 fn points_20k() -> Vec<bathyplan::points::DepthPoint> {
-    let tracks: Vec<Track> = [6.0, 18.5, 31.0, 43.5]
+    let tracks: Vec<Line> = [6.0, 18.5, 31.0, 43.5]
         .iter()
         .map(|&y| ((0.0, y), (100.0, y)))
         .collect();
-    let swath = Swath {
+    let swath = Sampling {
         half_width: 5.0,
         ping_spacing: 0.5,
         sample_spacing: 0.4,
@@ -104,7 +104,7 @@ fn benches(c: &mut Criterion) {
     let mut base = DepthMap::new(grid, hyper(), &cfg).unwrap();
     base.insert(&example_points(1));
     base.refresh().unwrap();
-    let swath = Swath {
+    let swath = Sampling {
         half_width: 6.0,
         ping_spacing: 0.5,
         sample_spacing: 0.5,

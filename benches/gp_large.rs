@@ -6,7 +6,7 @@ mod common;
 use common::cpu_seconds;
 use std::time::Instant;
 
-use bathyplan::gp::example::{sonar_points, Swath, Track};
+use bathyplan::gp::example::{sonar_points, Line, Sampling};
 use bathyplan::gp::{DepthMap, Hyper, MapConfig, MapMethod};
 use bathyplan::grid::Grid;
 use bathyplan::lakebed::Lakebed;
@@ -33,13 +33,13 @@ fn main() {
         return;
     }
     // 25 east–west tracks 40 m apart with 30 m swaths (10 m gaps), pings every 0.8 m.
-    let tracks: Vec<Track> = (0..25)
+    let tracks: Vec<Line> = (0..25)
         .map(|k| {
             let y = 20.0 + 40.0 * k as f64;
             ((0.0, y), (1000.0, y))
         })
         .collect();
-    let swath = Swath {
+    let swath = Sampling {
         half_width: 15.0,
         ping_spacing: 0.8,
         sample_spacing: 1.0,
@@ -91,7 +91,7 @@ fn main() {
     let transect = sonar_points(
         &Lakebed::PaperSite,
         &[((450.0, 40.0), (550.0, 40.0))],
-        &Swath {
+        &Sampling {
             half_width: 6.0,
             ping_spacing: 0.5,
             sample_spacing: 0.5,

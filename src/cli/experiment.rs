@@ -8,7 +8,7 @@ use std::time::Instant;
 use anyhow::{anyhow, bail, Context};
 
 use crate::config::Config;
-use crate::experiment::{self, summary, DepthSource, Kind, Settings, Site};
+use crate::experiment::{self, summary, DepthSource, ExperimentSettings, Kind, Site};
 use crate::grid::AscGrid;
 use crate::lakebed::Lakebed;
 
@@ -78,11 +78,11 @@ fn site(spec: &str, cfg: &Config) -> anyhow::Result<Site> {
     Site::from_asc(&name, asc, res).map_err(|m| anyhow!("{}: {m}", path.display()))
 }
 
-fn settings(args: &Args, cfg: &Config) -> anyhow::Result<Settings> {
-    let mut s = Settings {
+fn settings(args: &Args, cfg: &Config) -> anyhow::Result<ExperimentSettings> {
+    let mut s = ExperimentSettings {
         seeds: args.seeds,
         ablations: !args.no_ablations,
-        ..Settings::default()
+        ..ExperimentSettings::default()
     };
     if let Some(l) = args.dive_length {
         s.dive_length = l;

@@ -13,13 +13,13 @@ use crate::link::mission::{build, Mission, MissionOptions, Vertical};
 use crate::link::monitor::VehicleState;
 use crate::link::session::{run_session, SessionCommand, SessionEvent};
 use crate::link::transport::{LinkIo, LinkOptions};
-use crate::mission::machine::{Event, Machine, MissionDive, Phase, Settings};
+use crate::mission::machine::{Event, Machine, MissionDive, MissionSettings, Phase};
 use crate::plan::PlanFile;
 
 use super::intake::{Intake, JobMark};
 use super::mission_loop::{Answers, Daemon, Flow, Gauges};
 use super::recovery::StreamDecoders;
-use super::sensors::{read_port, Port, PortStats};
+use super::sensors::{read_port, PortStats, SensorPort};
 use super::setup::{DaemonError, Prepared};
 use super::shutdown;
 use super::state_dir::StateDir;
@@ -188,7 +188,7 @@ pub async fn run(
     let (sonar_st_tx, sonar_st) = watch::channel(PortStats::default());
     let (dvl_st_tx, dvl_st) = watch::channel(PortStats::default());
     let sonar_task = tokio::spawn(read_port(
-        Port {
+        SensorPort {
             path: p.sonar.0.clone(),
             baud: p.sonar.1,
             tag: JPort::Sonar,
@@ -199,7 +199,7 @@ pub async fn run(
         shutdown.clone(),
     ));
     let dvl_task = tokio::spawn(read_port(
-        Port {
+        SensorPort {
             path: p.dvl.0.clone(),
             baud: p.dvl.1,
             tag: JPort::Dvl,
@@ -223,7 +223,7 @@ pub async fn run(
         .await
     });
 
-    let settings = Settings {
+    let settings = MissionSettings {
         budget: m.budget,
         initial: p.initial.clone(),
         policy: cfg.policy.clone(),

@@ -289,7 +289,7 @@ impl Daemon<'_> {
         self.awaiting_approval = true;
         let answer = self.answers.approved.clone();
         tokio::spawn(async move {
-            let ok = matches!(rx.await, Ok(crate::link::approval::Decision::Approved));
+            let ok = matches!(rx.await, Ok(crate::link::approval::Verdict::Approved));
             let _ = answer.send((ev, id, ok));
         });
     }

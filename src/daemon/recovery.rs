@@ -12,7 +12,7 @@ use crate::formats::{DvlFormat, SonarFormat};
 use crate::gp::Hyper;
 use crate::journal::{self, BytesRecord, EventRecord, JournalError, Port, Record};
 use crate::link::codec::FrameDecoder;
-use crate::link::machine::Input;
+use crate::link::machine::LinkInput;
 use crate::link::monitor::{Monitor, MonitorEvent};
 use crate::mission::Saved;
 use crate::stream::{Decoder, DropCounts};
@@ -225,7 +225,7 @@ impl StreamDecoders {
             Port::Autopilot => {
                 self.frames.push(bytes);
                 while let Some(f) = self.frames.next() {
-                    let input = Input::Message(f.system_id(), f.component_id(), &f.message);
+                    let input = LinkInput::Message(f.system_id(), f.component_id(), &f.message);
                     for ev in self.monitor.handle(wall_us, input).events {
                         if let MonitorEvent::GpsFix(fix) = ev {
                             self.fixes += 1;

@@ -36,7 +36,7 @@ pub struct PortStats {
 }
 
 /// A sensor port to read.
-pub struct Port {
+pub struct SensorPort {
     /// Device path.
     pub path: String,
     /// Baud rate.
@@ -66,13 +66,13 @@ const BACKOFF_MAX: Duration = Duration::from_secs(8);
 
 /// Read `port` until shutdown, handing every read to `intake`.
 pub async fn read_port(
-    port: Port,
+    port: SensorPort,
     first: serial::AsyncSerial,
     intake: Intake,
     stats: watch::Sender<PortStats>,
     mut shutdown: Shutdown,
 ) -> PortStats {
-    let Port { path, baud, tag } = port;
+    let SensorPort { path, baud, tag } = port;
     let mut st = PortStats {
         path: path.clone(),
         connected: true,
@@ -202,7 +202,7 @@ mod tests {
             StreamDecoders::new(SonarFormat::S81, DvlFormat::Pd0, 1),
         );
         let task = tokio::spawn(read_port(
-            Port {
+            SensorPort {
                 path: path.clone(),
                 baud: 115_200,
                 tag: crate::journal::Port::Sonar,

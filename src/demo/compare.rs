@@ -11,7 +11,7 @@ use crate::config::Config;
 use crate::experiment::flight::{plan_config, step_err, Flight};
 use crate::experiment::model::{describe, Model};
 use crate::experiment::world::World;
-use crate::experiment::{DepthSource, DiveMetrics, ExperimentError, Settings, Site};
+use crate::experiment::{DepthSource, DiveMetrics, ExperimentError, ExperimentSettings, Site};
 use crate::plan::{plan, Dive, PlanConfig, PlanRequest, Strategy};
 
 /// One arm of the comparison: its dives in flight order and the map's figures after each.
@@ -51,7 +51,7 @@ impl<'a> Comparer<'a> {
     pub fn new(
         site: &'a Site,
         cfg: &Config,
-        settings: &Settings,
+        settings: &ExperimentSettings,
         seed: u64,
         initial: &[Dive],
     ) -> Result<Self, ExperimentError> {

@@ -12,7 +12,7 @@ pub mod summary;
 use std::path::{Path, PathBuf};
 
 use crate::config::Config;
-use crate::experiment::{Settings, Site};
+use crate::experiment::{ExperimentSettings, Site};
 use crate::grid::AscGrid;
 use crate::lakebed::Lakebed;
 use crate::policy::PolicyKind;
@@ -84,7 +84,7 @@ pub struct Setup {
     /// The simulator's scenario (seed, lakebed, sonar range matched to the swath).
     pub scenario: Scenario,
     /// The experiment geometry the comparison flies (dive length, swath).
-    pub settings: Settings,
+    pub settings: ExperimentSettings,
     /// Seed of the simulator and the comparison.
     pub seed: u64,
     /// Dives in all, initial survey included.
@@ -100,7 +100,7 @@ pub fn initial_count(budget: usize) -> usize {
 impl Setup {
     /// Build and check the set-up from the request and the base configuration (`--config`
     /// or the defaults). The dive length and swath are the experiment's defaults
-    /// ([`Settings`]): with the survey defaults of `[plan]` (100 m dives, 30 m swath) the
+    /// ([`ExperimentSettings`]): with the survey defaults of `[plan]` (100 m dives, 30 m swath) the
     /// initial survey alone would cover the paper's site, leaving nothing to choose.
     pub fn new(req: &Request, base: &Config) -> Result<Setup, DemoError> {
         if req.budget < 2 {
@@ -113,7 +113,7 @@ impl Setup {
                 .map_err(DemoError::Config)?,
             BedSource::File(path) => site_from_file(path, res)?,
         };
-        let settings = Settings::default();
+        let settings = ExperimentSettings::default();
         let g = site.grid;
         let mut cfg = base.clone();
         cfg.mission.bounds = [g.xmin, g.ymin, g.xmax(), g.ymax()];

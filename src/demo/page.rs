@@ -5,18 +5,11 @@
 use crate::grid::GridMap;
 use crate::plan::Dive;
 use crate::report::survey::legend;
-use crate::report::{html_page, survey_figures, Block, DiveSeries, NamedFigure, ReportError};
+use crate::report::{
+    html_page, survey_figures, Block, DiveSeries, NamedFigure, OutFile, ReportError,
+};
 
 use super::compare::Arm;
-
-/// A file of the report, to be written under the output directory.
-#[derive(Debug, Clone, PartialEq)]
-pub struct OutFile {
-    /// File name under the output directory.
-    pub name: String,
-    /// Its content.
-    pub bytes: Vec<u8>,
-}
 
 /// What the page shows besides the figures.
 #[derive(Debug, Clone)]

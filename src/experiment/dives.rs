@@ -16,7 +16,7 @@ use super::flight::{plan_config, step_err, to_dives, Flight};
 use super::metrics::{AblationRun, Metrics, Run};
 use super::model::{describe, Model};
 use super::world::World;
-use super::{DepthSource, ExperimentError, FinalRun, Outcome, Settings, Site};
+use super::{DepthSource, ExperimentError, ExperimentOutput, ExperimentSettings, FinalRun, Site};
 
 /// `n` dives of `length` along the area's long axis, centred along it, evenly spaced
 /// across it (line `k` at `(k + ½)/n` of the width), alternating direction.
@@ -44,7 +44,11 @@ pub fn initial_dives(area: &Area, length: f64, n: usize) -> Vec<Dive> {
 pub const STRATEGIES: [&str; 4] = ["variance", "overlap", "lawnmower", "exhaustive"];
 
 /// Run the §4.2 experiment on `site`: the initial dives, then each of [`STRATEGIES`] dive by dive.
-pub fn run(site: &Site, cfg: &Config, settings: &Settings) -> Result<Outcome, ExperimentError> {
+pub fn run(
+    site: &Site,
+    cfg: &Config,
+    settings: &ExperimentSettings,
+) -> Result<ExperimentOutput, ExperimentError> {
     let grid = site.grid;
     let truth = site.truth();
     let pc = plan_config(cfg, settings, settings.dive_length);
@@ -54,7 +58,7 @@ pub fn run(site: &Site, cfg: &Config, settings: &Settings) -> Result<Outcome, Ex
         .iter()
         .find(|d| !area.allows(&Transect::from_dive(d)))
     {
-        return Err(ExperimentError::Settings(format!(
+        return Err(ExperimentError::ExperimentSettings(format!(
             "an initial dive ({:.1},{:.1})→({:.1},{:.1}) of length {} m does not fit in the area: shorten the dive length",
             d.start[0], d.start[1], d.end[0], d.end[1], settings.dive_length
         )));
@@ -65,7 +69,7 @@ pub fn run(site: &Site, cfg: &Config, settings: &Settings) -> Result<Outcome, Ex
         settings.swath[0],
         settings.swath[1],
     ));
-    let mut out = Outcome {
+    let mut out = ExperimentOutput {
         metrics: Metrics {
             experiment: "dives",
             lakebed: site.name.clone(),
@@ -111,27 +115,28 @@ pub fn run(site: &Site, cfg: &Config, settings: &Settings) -> Result<Outcome, Ex
             let mut base = Flight::new(empty.clone());
             base.fly(&mut world, source, &truth, &initial)?;
 
-            let push = |out: &mut Outcome, name: &str, f: Flight, variant: Option<String>| {
-                let run = Run {
-                    seed,
-                    strategy: name.to_string(),
-                    depth_source: source,
-                    dives: f.series,
-                };
-                match variant {
-                    Some(v) => out.metrics.ablations.push(AblationRun { variant: v, run }),
-                    None => {
-                        out.metrics.runs.push(run);
-                        out.finals.push(FinalRun {
-                            seed,
-                            strategy: name.to_string(),
-                            depth_source: source,
-                            flown: f.flown,
-                            map: f.map.map().clone(),
-                        });
+            let push =
+                |out: &mut ExperimentOutput, name: &str, f: Flight, variant: Option<String>| {
+                    let run = Run {
+                        seed,
+                        strategy: name.to_string(),
+                        depth_source: source,
+                        dives: f.series,
+                    };
+                    match variant {
+                        Some(v) => out.metrics.ablations.push(AblationRun { variant: v, run }),
+                        None => {
+                            out.metrics.runs.push(run);
+                            out.finals.push(FinalRun {
+                                seed,
+                                strategy: name.to_string(),
+                                depth_source: source,
+                                flown: f.flown,
+                                map: f.map.map().clone(),
+                            });
+                        }
                     }
-                }
-            };
+                };
 
             for (name, strategy) in [
                 ("variance", Strategy::Variance),
@@ -195,7 +200,7 @@ pub fn run(site: &Site, cfg: &Config, settings: &Settings) -> Result<Outcome, Ex
 
 /// `(variant, plan settings, objective, augmented kernel)` of each ablation.
 fn ablation_variants(
-    settings: &Settings,
+    settings: &ExperimentSettings,
     pc: &crate::plan::PlanConfig,
 ) -> Vec<(String, crate::plan::PlanConfig, ObjectiveKind, bool)> {
     let mut v = vec![

@@ -8,10 +8,10 @@ use crate::plan::{Dive, PlanConfig};
 
 use super::metrics::{measure, DiveMetrics};
 use super::world::World;
-use super::{DepthSource, ExperimentError, Settings};
+use super::{DepthSource, ExperimentError, ExperimentSettings};
 
 /// The `[plan]` settings with the experiment's dive length and swath.
-pub fn plan_config(cfg: &Config, settings: &Settings, dive_length: f64) -> PlanConfig {
+pub fn plan_config(cfg: &Config, settings: &ExperimentSettings, dive_length: f64) -> PlanConfig {
     PlanConfig {
         dive_length,
         swath_min: settings.swath[0],

@@ -9,7 +9,7 @@
 //! bed are recorded ([`metrics`]).
 //!
 //! Pure: no file, clock or thread of its own (the map's tile solver may use its threads);
-//! the CLI writes what [`Outcome`] holds.
+//! the CLI writes what [`ExperimentOutput`] holds.
 
 pub mod dives;
 pub mod flight;
@@ -85,7 +85,7 @@ impl Kind {
 /// of the config supply everything else; these override `plan.dive_length` and the swath so
 /// the default is the paper-like setting whatever the config's survey defaults are).
 #[derive(Debug, Clone, PartialEq, Serialize)]
-pub struct Settings {
+pub struct ExperimentSettings {
     /// Dive length of `dives` (initial dives, planner candidates, patterns), m.
     pub dive_length: f64,
     /// Ground range `[min, max]` the sidescan sees on each side, m: the planner's swath, the
@@ -114,9 +114,9 @@ pub struct Settings {
     pub oracle_spacing: f64,
 }
 
-impl Default for Settings {
+impl Default for ExperimentSettings {
     fn default() -> Self {
-        Settings {
+        ExperimentSettings {
             dive_length: 50.0,
             swath: [2.0, 12.0],
             initial_dives: 3,
@@ -133,7 +133,7 @@ impl Default for Settings {
     }
 }
 
-impl Settings {
+impl ExperimentSettings {
     /// Check values that would make the experiment meaningless; the message names the field.
     pub fn validate(&self) -> Result<(), String> {
         let pos = |v: f64, k: &str| crate::validate::positive(k, v);
@@ -229,7 +229,7 @@ impl Site {
 pub enum ExperimentError {
     /// The experiment settings are invalid.
     #[error("experiment settings: {0}")]
-    Settings(String),
+    ExperimentSettings(String),
     /// The configuration is invalid for the experiment.
     #[error("config: {0}")]
     Config(String),
@@ -265,7 +265,7 @@ pub struct FinalRun {
 /// What an experiment produced: the metrics, the last maps and tracks, and counts for the
 /// report.
 #[derive(Debug, Clone)]
-pub struct Outcome {
+pub struct ExperimentOutput {
     /// The figures of every run (`metrics.json`).
     pub metrics: Metrics,
     /// The final state of every run, for the figures.
@@ -279,9 +279,11 @@ pub fn run(
     kind: Kind,
     site: &Site,
     cfg: &Config,
-    settings: &Settings,
-) -> Result<Outcome, ExperimentError> {
-    settings.validate().map_err(ExperimentError::Settings)?;
+    settings: &ExperimentSettings,
+) -> Result<ExperimentOutput, ExperimentError> {
+    settings
+        .validate()
+        .map_err(ExperimentError::ExperimentSettings)?;
     cfg.validate().map_err(ExperimentError::Config)?;
     match kind {
         Kind::Dives => dives::run(site, cfg, settings),

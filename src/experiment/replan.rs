@@ -21,7 +21,7 @@ use super::flight::{plan_config, step_err, Flight};
 use super::metrics::{Metrics, Run};
 use super::model::{describe, Model};
 use super::world::World;
-use super::{DepthSource, ExperimentError, FinalRun, Outcome, Settings, Site};
+use super::{DepthSource, ExperimentError, ExperimentOutput, ExperimentSettings, FinalRun, Site};
 
 /// The largest square centred in the site's grid, on whole cells.
 pub fn square(grid: &Grid) -> Grid {
@@ -169,7 +169,11 @@ fn fly_policy(
 }
 
 /// Run the §4.3 re-planning experiment on `site`, per seed and policy.
-pub fn run(site: &Site, cfg: &Config, settings: &Settings) -> Result<Outcome, ExperimentError> {
+pub fn run(
+    site: &Site,
+    cfg: &Config,
+    settings: &ExperimentSettings,
+) -> Result<ExperimentOutput, ExperimentError> {
     let sq = square(&site.grid);
     let sq_site = Site {
         name: site.name.clone(),
@@ -195,7 +199,7 @@ pub fn run(site: &Site, cfg: &Config, settings: &Settings) -> Result<Outcome, Ex
         Policy::Cycles(2),
         Policy::Selective(settings.selective_threshold),
     ];
-    let mut out = Outcome {
+    let mut out = ExperimentOutput {
         metrics: Metrics {
             experiment: "replan",
             lakebed: site.name.clone(),

@@ -3,19 +3,12 @@
 //! the CLI writes them.
 
 use crate::report::chart::COLOURS;
-use crate::report::{self, heatmap, line_chart, Block, Figure, Palette, ReportError, Series};
+use crate::report::{
+    self, heatmap, line_chart, Block, Figure, OutFile, Palette, ReportError, Series,
+};
 
 use super::metrics::{spread, DiveMetrics, Metrics, Run};
-use super::{DepthSource, Kind, Outcome, Settings, Site};
-
-/// A named output file.
-#[derive(Debug, Clone, PartialEq)]
-pub struct OutFile {
-    /// File name under the output directory.
-    pub name: String,
-    /// Its content.
-    pub bytes: Vec<u8>,
-}
+use super::{DepthSource, ExperimentOutput, ExperimentSettings, Kind, Site};
 
 fn colour_of(strategies: &[String], s: &str) -> [u8; 3] {
     let k = strategies.iter().position(|x| x == s).unwrap_or(0);
@@ -226,8 +219,8 @@ fn markdown_table(header: &[String], rows: &[Vec<String>]) -> String {
 pub fn files(
     kind: Kind,
     site: &Site,
-    settings: &Settings,
-    out: &Outcome,
+    settings: &ExperimentSettings,
+    out: &ExperimentOutput,
     seconds: f64,
 ) -> Result<Vec<OutFile>, ReportError> {
     let m = &out.metrics;

@@ -12,7 +12,7 @@ use crate::sonar::ReconConfig;
 
 use super::oracle::{self, OracleModel};
 use super::sonar::{self, DiveStats};
-use super::{DepthSource, Settings, Site};
+use super::{DepthSource, ExperimentSettings, Site};
 
 /// SportScan range settings, metres per side.
 const SONAR_RANGES: [u8; 5] = [15, 30, 60, 90, 120];
@@ -35,7 +35,7 @@ pub struct World<'a> {
 impl<'a> World<'a> {
     /// One seed's world on `site`: the simulator scenario and reconstruction settings from `cfg`
     /// and `settings`.
-    pub fn new(site: &'a Site, cfg: &Config, settings: &Settings, seed: u64) -> Self {
+    pub fn new(site: &'a Site, cfg: &Config, settings: &ExperimentSettings, seed: u64) -> Self {
         let mut scenario = Scenario {
             seed,
             ..Scenario::default()

@@ -259,7 +259,7 @@ fn fill_from_ping(pose: &mut Pose, ping: &Ping) {
 
 /// One time-ordered input of a [`DepthStream`].
 #[derive(Debug, Clone)]
-pub enum Input {
+pub enum SensorRecord {
     /// A sidescan ping.
     Ping(Ping),
     /// A DVL record.
@@ -268,39 +268,39 @@ pub enum Input {
     Fix(GpsFix),
 }
 
-impl Input {
+impl SensorRecord {
     /// The input's time, µs since the Unix epoch.
     pub fn t_us(&self) -> u64 {
         match self {
-            Input::Ping(p) => p.t_us,
-            Input::Dvl(d) => d.t_us,
-            Input::Fix(f) => f.t_us,
+            SensorRecord::Ping(p) => p.t_us,
+            SensorRecord::Dvl(d) => d.t_us,
+            SensorRecord::Fix(f) => f.t_us,
         }
     }
 }
 
 impl DepthStream {
     /// Push one input of any kind.
-    pub fn push(&mut self, input: Input, out: &mut Vec<DepthPoint>) {
+    pub fn push(&mut self, input: SensorRecord, out: &mut Vec<DepthPoint>) {
         match input {
-            Input::Ping(p) => self.push_ping(p, out),
-            Input::Dvl(d) => self.push_dvl(d, out),
-            Input::Fix(f) => self.push_fix(&f),
+            SensorRecord::Ping(p) => self.push_ping(p, out),
+            SensorRecord::Dvl(d) => self.push_dvl(d, out),
+            SensorRecord::Fix(f) => self.push_fix(&f),
         }
     }
 }
 
 /// Merge time-sorted pings and DVL records into one time-ordered input sequence (a ping
 /// before a DVL record of the same time), for logs read whole.
-pub fn merge_by_time(pings: Vec<Ping>, dvl: Vec<DvlRecord>) -> Vec<Input> {
+pub fn merge_by_time(pings: Vec<Ping>, dvl: Vec<DvlRecord>) -> Vec<SensorRecord> {
     let mut out = Vec::with_capacity(pings.len() + dvl.len());
     let mut d = dvl.into_iter().peekable();
     for p in pings {
         while d.peek().is_some_and(|r| r.t_us < p.t_us) {
-            out.push(Input::Dvl(d.next().expect("peeked")));
+            out.push(SensorRecord::Dvl(d.next().expect("peeked")));
         }
-        out.push(Input::Ping(p));
+        out.push(SensorRecord::Ping(p));
     }
-    out.extend(d.map(Input::Dvl));
+    out.extend(d.map(SensorRecord::Dvl));
     out
 }

@@ -3,7 +3,7 @@
 use crate::points::DepthPoint;
 
 /// One GP input: `(x, y, z̄)`; plain 2-D kernels ignore the third coordinate.
-pub type Input = [f64; 3];
+pub type InputPoint = [f64; 3];
 
 /// Training observations in struct-of-arrays form. Observation `i` has noise variance
 /// `σn² · noise_scale[i] + noise_fixed[i]`: a raw point of the model's noise has scale 1, a
@@ -12,7 +12,7 @@ pub type Input = [f64; 3];
 #[derive(Debug, Clone, Default, PartialEq)]
 pub struct TrainingSet {
     /// GP inputs, one per observation.
-    pub inputs: Vec<Input>,
+    pub inputs: Vec<InputPoint>,
     /// Observed depths, m.
     pub depths: Vec<f64>,
     /// Per observation: the multiple of σn² in its noise variance.
@@ -33,7 +33,7 @@ impl TrainingSet {
     }
 
     /// Append one observation (noise variance `σn² · noise_scale + noise_fixed`).
-    pub fn push(&mut self, input: Input, depth: f64, noise_scale: f64, noise_fixed: f64) {
+    pub fn push(&mut self, input: InputPoint, depth: f64, noise_scale: f64, noise_fixed: f64) {
         self.inputs.push(input);
         self.depths.push(depth);
         self.noise_scale.push(noise_scale);

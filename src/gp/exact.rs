@@ -4,7 +4,7 @@
 
 use nalgebra::{Cholesky, DMatrix, Dyn};
 
-use super::data::{Input, TrainingSet};
+use super::data::{InputPoint, TrainingSet};
 use super::dense;
 use super::hyper::Hyper;
 use super::kernel::SeArd;
@@ -216,7 +216,7 @@ impl ExactGp {
     }
 
     /// Posterior mean and latent variance (no noise) at each query input.
-    pub fn predict(&self, queries: &[Input]) -> (Vec<f64>, Vec<f64>) {
+    pub fn predict(&self, queries: &[InputPoint]) -> (Vec<f64>, Vec<f64>) {
         let n = self.data.len();
         let mut mean = vec![0.0; queries.len()];
         let mut var = vec![0.0; queries.len()];
@@ -249,7 +249,7 @@ impl ExactGp {
     }
 
     /// Posterior mean only (`O(n)` per query, no triangular solves).
-    pub fn predict_mean(&self, queries: &[Input]) -> Vec<f64> {
+    pub fn predict_mean(&self, queries: &[InputPoint]) -> Vec<f64> {
         queries
             .iter()
             .map(|q| {

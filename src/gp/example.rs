@@ -10,11 +10,11 @@ use crate::lakebed::Lakebed;
 use crate::points::DepthPoint;
 
 /// One straight survey line from `start` to `end`.
-pub type Track = ((f64, f64), (f64, f64));
+pub type Line = ((f64, f64), (f64, f64));
 
 /// How a sidescan-like sensor samples the bed along a track.
 #[derive(Debug, Clone, PartialEq)]
-pub struct Swath {
+pub struct Sampling {
     /// Swath half-width either side of the track, metres.
     pub half_width: f64,
     /// Distance between pings along the track, metres.
@@ -27,7 +27,12 @@ pub struct Swath {
 
 /// Sample `bed` along `tracks`; each point is jittered by up to a quarter sample spacing so
 /// no two coincide. Points off a gridded bed are skipped.
-pub fn sonar_points(bed: &Lakebed, tracks: &[Track], swath: &Swath, seed: u64) -> Vec<DepthPoint> {
+pub fn sonar_points(
+    bed: &Lakebed,
+    tracks: &[Line],
+    swath: &Sampling,
+    seed: u64,
+) -> Vec<DepthPoint> {
     let mut rng = ChaCha8Rng::seed_from_u64(seed);
     let noise = Normal::new(0.0, swath.noise_std.max(0.0)).expect("finite noise");
     let mut out = Vec::new();
@@ -59,11 +64,11 @@ pub fn sonar_points(bed: &Lakebed, tracks: &[Track], swath: &Swath, seed: u64) -
 /// y = 8, 25 and 42 m with 12 m swaths (4–5 m unsurveyed gaps between them), pings every
 /// 0.5 m, samples every 0.5 m, 5 cm noise: about 15,000 points.
 pub fn example_points(seed: u64) -> Vec<DepthPoint> {
-    let tracks: Vec<Track> = [8.0, 25.0, 42.0]
+    let tracks: Vec<Line> = [8.0, 25.0, 42.0]
         .iter()
         .map(|&y| ((0.0, y), (100.0, y)))
         .collect();
-    let swath = Swath {
+    let swath = Sampling {
         half_width: 6.0,
         ping_spacing: 0.5,
         sample_spacing: 0.5,

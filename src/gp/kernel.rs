@@ -1,9 +1,9 @@
 //! The squared-exponential ARD kernel `k(a,b) = σf² · exp(-½ Σ_i ((a_i-b_i)/ℓ_i)²)`.
 
-use super::data::Input;
+use super::data::InputPoint;
 use super::hyper::Hyper;
 
-/// SE-ARD kernel over the first `dim` coordinates of an [`Input`].
+/// SE-ARD kernel over the first `dim` coordinates of an [`InputPoint`].
 #[derive(Debug, Clone, PartialEq)]
 pub struct SeArd {
     /// Signal variance σf², m² (the kernel at zero distance).
@@ -28,7 +28,7 @@ impl SeArd {
 
     /// Scaled squared distance `Σ ((a_i-b_i)/ℓ_i)²`.
     #[inline]
-    pub fn scaled_sq_dist(&self, a: &Input, b: &Input) -> f64 {
+    pub fn scaled_sq_dist(&self, a: &InputPoint, b: &InputPoint) -> f64 {
         let mut s = 0.0;
         for (i, il) in self.inv_ls.iter().enumerate() {
             let d = (a[i] - b[i]) * il;
@@ -39,13 +39,13 @@ impl SeArd {
 
     /// `k(a, b)`, m².
     #[inline]
-    pub fn k(&self, a: &Input, b: &Input) -> f64 {
+    pub fn k(&self, a: &InputPoint, b: &InputPoint) -> f64 {
         self.signal_var * (-0.5 * self.scaled_sq_dist(a, b)).exp()
     }
 
     /// `∂k/∂ln ℓ_i = k · ((a_i-b_i)/ℓ_i)²`, written into `out[i]`; returns `k`.
     #[inline]
-    pub fn k_and_log_ls_grad(&self, a: &Input, b: &Input, out: &mut [f64]) -> f64 {
+    pub fn k_and_log_ls_grad(&self, a: &InputPoint, b: &InputPoint, out: &mut [f64]) -> f64 {
         let mut s = 0.0;
         for (i, il) in self.inv_ls.iter().enumerate() {
             let d = (a[i] - b[i]) * il;

@@ -11,7 +11,7 @@
 use kiddo::immutable::float::kdtree::ImmutableKdTree;
 use kiddo::SquaredEuclidean;
 
-use super::data::{Input, TrainingSet};
+use super::data::{InputPoint, TrainingSet};
 use super::exact::{cholesky_jittered_with, noisy_kernel_matrix};
 use super::hyper::Hyper;
 use super::kernel::SeArd;
@@ -251,7 +251,7 @@ impl LocalGp {
     pub fn predict_with(
         &self,
         nb: &[usize],
-        queries: &[Input],
+        queries: &[InputPoint],
     ) -> Result<Vec<CellPrediction>, GpError> {
         if nb.is_empty() {
             return Ok(queries
@@ -337,7 +337,7 @@ impl LocalGp {
         cx: f64,
         cy: f64,
         half_diag: f64,
-        queries: &[Input],
+        queries: &[InputPoint],
     ) -> Result<Vec<CellPrediction>, GpError> {
         let nb = self.neighbourhood(cx, cy, half_diag);
         self.predict_with(&nb, queries)
@@ -347,7 +347,7 @@ impl LocalGp {
 /// Distinct x and y values of `queries` and each query's pair of indices into them, when
 /// that saves kernel evaluations (a grid-like tile), else `None`.
 #[allow(clippy::type_complexity)]
-fn query_grid(queries: &[Input]) -> Option<(Vec<f64>, Vec<f64>, Vec<(u16, u16)>)> {
+fn query_grid(queries: &[InputPoint]) -> Option<(Vec<f64>, Vec<f64>, Vec<(u16, u16)>)> {
     let (mut xs, mut ys, mut at) = (Vec::<f64>::new(), Vec::<f64>::new(), Vec::new());
     let limit = (queries.len() / 2).clamp(1, u16::MAX as usize);
     for q in queries {
@@ -517,7 +517,7 @@ mod tests {
         let d = data(80);
         let h = Hyper::new(1.1, 0.2, vec![5.0, 3.0]);
         let local = LocalGp::new(&h, d.clone(), 80, 0.1).unwrap();
-        let q: Vec<Input> = (0..25)
+        let q: Vec<InputPoint> = (0..25)
             .map(|j| [j as f64 * 1.3, 10.0 + (j as f64).sin() * 8.0, 0.0])
             .collect();
         let got = local.predict_tile(15.0, 10.0, 30.0, &q).unwrap();

@@ -710,7 +710,7 @@ fn bilinear(g: &Grid, v: &[f64], x: f64, y: f64) -> f64 {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::gp::example::{sonar_points, Swath};
+    use crate::gp::example::{sonar_points, Sampling};
     use crate::lakebed::Lakebed;
 
     /// The inducing grid (opt-in: `map.method = "inducing"`).
@@ -730,8 +730,8 @@ mod tests {
         }
     }
 
-    fn swath() -> Swath {
-        Swath {
+    fn swath() -> Sampling {
+        Sampling {
             half_width: 4.0,
             ping_spacing: 1.0,
             sample_spacing: 1.0,

@@ -21,7 +21,7 @@ pub mod map;
 pub mod summary;
 
 pub use config::{MapConfig, MapMethod};
-pub use data::{Input, TrainingSet};
+pub use data::{InputPoint, TrainingSet};
 pub use exact::ExactGp;
 pub use hyper::Hyper;
 pub use kernel::SeArd;

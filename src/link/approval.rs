@@ -7,7 +7,7 @@ use std::time::Duration;
 use mavlink_core::types::CharArray;
 
 use super::dialect::*;
-use super::machine::{micros, Input, Micros, Output};
+use super::machine::{micros, LinkInput, Micros, Output};
 use crate::plan::PlanFile;
 
 /// BATHYPLAN_STATUS for the planner's state.
@@ -50,7 +50,7 @@ pub fn proposal(plan_id: u32, plan: &PlanFile, mission_items: u16, target: (u8, 
 
 /// The operator's answer to a plan proposal.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum Decision {
+pub enum Verdict {
     /// The plan may be flown.
     Approved,
     /// The plan is turned down.
@@ -68,7 +68,7 @@ pub struct Approval {
     repeat_us: Micros,
     /// Our (system, component): decisions addressed elsewhere are not for us.
     us: (u8, u8),
-    decided: Option<Decision>,
+    decided: Option<Verdict>,
     cancelled: bool,
     next_us: Micros,
 }
@@ -89,7 +89,7 @@ impl Approval {
     }
 
     /// The decision, once made.
-    pub fn decided(&self) -> Option<Decision> {
+    pub fn decided(&self) -> Option<Verdict> {
         self.decided
     }
 
@@ -98,7 +98,7 @@ impl Approval {
     }
 
     /// Send the proposal now; the next repeat is due `repeat` later.
-    pub fn start(&mut self, now: Micros) -> Output<Decision> {
+    pub fn start(&mut self, now: Micros) -> Output<Verdict> {
         self.next_us = now + self.repeat_us;
         Output {
             send: vec![self.proposal.clone()],
@@ -109,24 +109,24 @@ impl Approval {
 
     /// A decision, a tick (repeat the proposal when due: messages get lost, an operator may
     /// connect late) or a cancel (stop asking). Reports the decision once; it is final.
-    pub fn handle(&mut self, now: Micros, input: Input<'_>) -> Output<Decision> {
+    pub fn handle(&mut self, now: Micros, input: LinkInput<'_>) -> Output<Verdict> {
         if !self.pending() {
             return Output::default();
         }
         let mut out = Output::default();
         match input {
-            Input::Message(sys, comp, msg) => {
+            LinkInput::Message(sys, comp, msg) => {
                 if let Some(d) = self.on_message(sys, comp, msg) {
                     out.events.push(d);
                     return out;
                 }
             }
-            Input::Tick if now >= self.next_us => {
+            LinkInput::Tick if now >= self.next_us => {
                 out.send.push(self.proposal.clone());
                 self.next_us = now + self.repeat_us;
             }
-            Input::Tick => {}
-            Input::Cancel => {
+            LinkInput::Tick => {}
+            LinkInput::Cancel => {
                 self.cancelled = true;
                 return out;
             }
@@ -135,7 +135,7 @@ impl Approval {
         out
     }
 
-    fn on_message(&mut self, sys: u8, comp: u8, msg: &MavMessage) -> Option<Decision> {
+    fn on_message(&mut self, sys: u8, comp: u8, msg: &MavMessage) -> Option<Verdict> {
         let MavMessage::BATHYPLAN_PLAN_DECISION(d) = msg else {
             return None;
         };
@@ -166,8 +166,8 @@ impl Approval {
             return None;
         }
         let decision = match d.decision {
-            BathyplanPlanDecision::BATHYPLAN_PLAN_APPROVE => Decision::Approved,
-            BathyplanPlanDecision::BATHYPLAN_PLAN_REJECT => Decision::Rejected,
+            BathyplanPlanDecision::BATHYPLAN_PLAN_APPROVE => Verdict::Approved,
+            BathyplanPlanDecision::BATHYPLAN_PLAN_REJECT => Verdict::Rejected,
         };
         tracing::info!(plan_id = self.plan_id, ?decision, "operator decided");
         self.decided = Some(decision);
@@ -215,8 +215,11 @@ mod tests {
         let mut a = Approval::new(7, p.clone(), Duration::from_secs(2), (1, 191));
         let o = a.start(0);
         assert_eq!((o.send.len(), o.wake_at), (1, Some(2_000_000)));
-        assert!(a.handle(1_000_000, Input::Tick).send.is_empty(), "not due");
-        let o = a.handle(2_000_000, Input::Tick);
+        assert!(
+            a.handle(1_000_000, LinkInput::Tick).send.is_empty(),
+            "not due"
+        );
+        let o = a.handle(2_000_000, LinkInput::Tick);
         assert!(matches!(
             o.send[..],
             [MavMessage::BATHYPLAN_PLAN_PROPOSAL(_)]
@@ -236,10 +239,10 @@ mod tests {
         let reject = decision(7, BathyplanPlanDecision::BATHYPLAN_PLAN_REJECT);
         assert_eq!(
             a.handle(0, a_msg(255, 190, &reject)).events,
-            vec![Decision::Rejected]
+            vec![Verdict::Rejected]
         );
         assert!(a.handle(0, a_msg(255, 190, &approve)).events.is_empty());
-        let o = a.handle(10_000_000, Input::Tick);
+        let o = a.handle(10_000_000, LinkInput::Tick);
         assert!(o.send.is_empty() && o.wake_at.is_none(), "decided: quiet");
 
         // A broadcast proposal takes the decision from any station.
@@ -249,12 +252,12 @@ mod tests {
         let approve = decision(8, BathyplanPlanDecision::BATHYPLAN_PLAN_APPROVE);
         assert_eq!(
             a.handle(0, a_msg(42, 7, &approve)).events,
-            vec![Decision::Approved]
+            vec![Verdict::Approved]
         );
     }
 
-    fn a_msg(sys: u8, comp: u8, m: &MavMessage) -> Input<'_> {
-        Input::Message(sys, comp, m)
+    fn a_msg(sys: u8, comp: u8, m: &MavMessage) -> LinkInput<'_> {
+        LinkInput::Message(sys, comp, m)
     }
 
     #[test]

@@ -1,9 +1,9 @@
 //! The one calling shape of the link's state machines ([`Peer`](super::peer::Peer),
 //! [`Monitor`](super::monitor::Monitor), [`Upload`](super::upload::Upload),
-//! [`Approval`](super::approval::Approval)): `handle(now, Input) -> Output<Event>`.
+//! [`Approval`](super::approval::Approval)): `handle(now, LinkInput) -> Output<Event>`.
 //!
 //! Time is passed in as [`Micros`]; a machine that wants to be called again asks for it with
-//! an absolute `wake_at` and checks on [`Input::Tick`] whether its own deadline has passed, so
+//! an absolute `wake_at` and checks on [`LinkInput::Tick`] whether its own deadline has passed, so
 //! an early or extra tick is harmless and the driver can keep one timer for all of them.
 
 use super::dialect::MavMessage;
@@ -28,7 +28,7 @@ pub fn unix_now_us() -> Micros {
 
 /// An input to a machine.
 #[derive(Debug, Clone, Copy)]
-pub enum Input<'a> {
+pub enum LinkInput<'a> {
     /// A decoded message and its sender (system, component).
     Message(u8, u8, &'a MavMessage),
     /// Time passed; a machine acts on its deadlines that are due at `now`.
@@ -42,7 +42,7 @@ pub enum Input<'a> {
 pub struct Output<E> {
     /// Messages to send now, in order.
     pub send: Vec<MavMessage>,
-    /// Call again with [`Input::Tick`] at (or after) this time; `None`: no deadline pending.
+    /// Call again with [`LinkInput::Tick`] at (or after) this time; `None`: no deadline pending.
     pub wake_at: Option<Micros>,
     /// What happened, for the owner.
     pub events: Vec<E>,

@@ -11,7 +11,7 @@ use crate::geo::LatLon;
 use crate::nav::GpsFix;
 
 use super::dialect::*;
-use super::machine::{Input, Micros, Output};
+use super::machine::{LinkInput, Micros, Output};
 use super::mission::Mission;
 
 /// The latest known state; `None` until the message that carries it arrived.
@@ -235,10 +235,10 @@ impl Monitor {
     }
 
     /// Feed a message (received at `now`, Unix µs) or a tick.
-    pub fn handle(&mut self, now: Micros, input: Input<'_>) -> Output<MonitorEvent> {
+    pub fn handle(&mut self, now: Micros, input: LinkInput<'_>) -> Output<MonitorEvent> {
         let mut events = match input {
-            Input::Message(sys, _, msg) => self.on_message(now, sys, msg),
-            Input::Tick | Input::Cancel => vec![],
+            LinkInput::Message(sys, _, msg) => self.on_message(now, sys, msg),
+            LinkInput::Tick | LinkInput::Cancel => vec![],
         };
         events.extend(self.check_surface(now));
         Output {
@@ -516,18 +516,21 @@ mod tests {
                 ..Default::default()
             })
         };
-        let msg = |m: &mut Monitor, t, x: &MavMessage| m.handle(t, Input::Message(1, 1, x));
+        let msg = |m: &mut Monitor, t, x: &MavMessage| m.handle(t, LinkInput::Message(1, 1, x));
         assert!(msg(&mut m, 9_000_000, &at(2500)).events.is_empty());
         // Up at 0.1 m from 10 s: surfaced once it has held 2 s, not before.
         let o = msg(&mut m, 10_000_000, &at(100));
         assert!(o.events.is_empty());
         assert_eq!(o.wake_at, Some(12_000_000));
-        assert!(m.handle(11_999_999, Input::Tick).events.is_empty());
+        assert!(m.handle(11_999_999, LinkInput::Tick).events.is_empty());
         assert_eq!(
-            m.handle(12_000_000, Input::Tick).events,
+            m.handle(12_000_000, LinkInput::Tick).events,
             vec![MonitorEvent::Surfaced { dive: 0, fix: None }]
         );
-        assert!(m.handle(13_000_000, Input::Tick).events.is_empty(), "once");
+        assert!(
+            m.handle(13_000_000, LinkInput::Tick).events.is_empty(),
+            "once"
+        );
         m.on_message(0, 1, &reached(6));
         msg(&mut m, 20_000_000, &at(50));
         msg(&mut m, 23_000_000, &at(50));
@@ -618,7 +621,7 @@ mod tests {
             let mut m = Monitor::new(1).with_rule(rule);
             m.set_mission(mission.clone());
             let reached = MavMessage::MISSION_ITEM_REACHED(MISSION_ITEM_REACHED_DATA { seq: 3 });
-            m.handle(0, Input::Message(1, 1, &reached));
+            m.handle(0, LinkInput::Message(1, 1, &reached));
             let mut got = None;
             for &(t, d) in trace.iter() {
                 let us = (t * 1e6) as u64;
@@ -626,7 +629,7 @@ mod tests {
                     relative_alt: -(d * 1000.0) as i32,
                     ..Default::default()
                 });
-                let mut ev = m.handle(us, Input::Message(1, 1, &pos)).events;
+                let mut ev = m.handle(us, LinkInput::Message(1, 1, &pos)).events;
                 if d < 0.3 {
                     let gps = MavMessage::GPS_RAW_INT(GPS_RAW_INT_DATA {
                         lat: 470_000_000,
@@ -634,7 +637,7 @@ mod tests {
                         fix_type: GpsFixType::GPS_FIX_TYPE_3D_FIX,
                         ..Default::default()
                     });
-                    ev.extend(m.handle(us, Input::Message(1, 1, &gps)).events);
+                    ev.extend(m.handle(us, LinkInput::Message(1, 1, &gps)).events);
                 }
                 for e in ev {
                     if let MonitorEvent::Surfaced { dive, fix } = e {
@@ -707,11 +710,11 @@ mod tests {
             })
         };
         assert!(m
-            .handle(30_000_000, Input::Message(1, 1, &at(50)))
+            .handle(30_000_000, LinkInput::Message(1, 1, &at(50)))
             .events
             .is_empty());
         assert_eq!(
-            m.handle(33_000_000, Input::Tick).events,
+            m.handle(33_000_000, LinkInput::Tick).events,
             vec![MonitorEvent::Surfaced { dive: 1, fix: None }]
         );
         // Mission wrong size (another mission): no inference.

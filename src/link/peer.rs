@@ -4,7 +4,7 @@
 //! ([`Micros`]).
 
 use super::dialect::*;
-use super::machine::{micros, Input, Micros, Output};
+use super::machine::{micros, LinkInput, Micros, Output};
 
 /// The heartbeat we send at 1 Hz: MAV_TYPE_ONBOARD_CONTROLLER (18), MAV_AUTOPILOT_INVALID
 /// (8), active. It goes out with component 191 and the autopilot's system id (the encoder's).
@@ -94,13 +94,13 @@ impl Peer {
     /// Heartbeats from the autopilot, and ticks: our heartbeat goes out once a period as soon
     /// as the autopilot's system id is known (configured or heard; we send as that system),
     /// and a peer silent for `lost_after` periods is reported lost.
-    pub fn handle(&mut self, now: Micros, input: Input<'_>) -> Output<PeerEvent> {
+    pub fn handle(&mut self, now: Micros, input: LinkInput<'_>) -> Output<PeerEvent> {
         let mut out = Output::default();
         match input {
-            Input::Message(sys, comp, MavMessage::HEARTBEAT(hb)) => {
+            LinkInput::Message(sys, comp, MavMessage::HEARTBEAT(hb)) => {
                 out.events.extend(self.on_heartbeat(now, sys, comp, hb));
             }
-            Input::Tick => {
+            LinkInput::Tick => {
                 out.events.extend(self.on_tick(now));
             }
             _ => {}
@@ -194,11 +194,12 @@ mod tests {
     const MS: u64 = 1000;
 
     fn hb(p: &mut Peer, t_ms: u64, sys: u8) -> Vec<PeerEvent> {
-        p.handle(t_ms * MS, Input::Message(sys, 1, &ap())).events
+        p.handle(t_ms * MS, LinkInput::Message(sys, 1, &ap()))
+            .events
     }
 
     fn tick(p: &mut Peer, t_ms: u64) -> Vec<PeerEvent> {
-        p.handle(t_ms * MS, Input::Tick).events
+        p.handle(t_ms * MS, LinkInput::Tick).events
     }
 
     #[test]
@@ -215,7 +216,7 @@ mod tests {
         assert!(hb(&mut p, 1000, 3).is_empty());
         assert!(tick(&mut p, 5900).is_empty(), "4.9 periods since the last");
         // The machine asks to be woken just past the limit.
-        let o = p.handle(5900 * MS, Input::Tick);
+        let o = p.handle(5900 * MS, LinkInput::Tick);
         assert!(o.wake_at.unwrap() <= 6000 * MS + 1);
         assert_eq!(tick(&mut p, 6001), vec![PeerEvent::Lost { system_id: 3 }]);
         assert!(tick(&mut p, 7000).is_empty(), "reported once");
@@ -237,7 +238,10 @@ mod tests {
             autopilot: MavAutopilot::MAV_AUTOPILOT_INVALID,
             ..Default::default()
         });
-        assert!(p.handle(0, Input::Message(2, 190, &gcs)).events.is_empty());
+        assert!(p
+            .handle(0, LinkInput::Message(2, 190, &gcs))
+            .events
+            .is_empty());
         assert!(hb(&mut p, 0, 1).is_empty());
         assert_eq!(hb(&mut p, 0, 2).len(), 1);
         let MavMessage::HEARTBEAT(ours) = heartbeat() else {
@@ -251,14 +255,14 @@ mod tests {
     #[test]
     fn our_heartbeat_goes_out_once_a_period_once_the_system_is_known() {
         let mut p = Peer::new(0, Duration::from_secs(1), 5);
-        let o = p.handle(0, Input::Tick);
+        let o = p.handle(0, LinkInput::Tick);
         assert!(o.send.is_empty() && o.wake_at.is_none());
-        let o = p.handle(100 * MS, Input::Message(1, 1, &ap()));
+        let o = p.handle(100 * MS, LinkInput::Message(1, 1, &ap()));
         assert_eq!(o.send, vec![heartbeat()]);
         assert_eq!(o.wake_at, Some(1100 * MS));
         let mut sent = 1;
         for t_ms in (150..10_100).step_by(50) {
-            sent += p.handle(t_ms * MS, Input::Tick).send.len();
+            sent += p.handle(t_ms * MS, LinkInput::Tick).send.len();
             if t_ms % 1000 == 0 {
                 hb(&mut p, t_ms, 1);
             }
@@ -267,6 +271,6 @@ mod tests {
         assert_eq!(sent, 10);
         // A configured system id heartbeats from the first call.
         let mut p = Peer::new(7, Duration::from_secs(1), 5);
-        assert_eq!(p.handle(0, Input::Tick).send.len(), 1);
+        assert_eq!(p.handle(0, LinkInput::Tick).send.len(), 1);
     }
 }

@@ -19,9 +19,9 @@ use std::time::Duration;
 use tokio::sync::{mpsc, oneshot, watch};
 use tokio::time::{sleep_until, Instant};
 
-use super::approval::{Approval, Decision};
+use super::approval::{Approval, Verdict};
 use super::dialect::{MavMessage, MISSION_ITEM_INT_DATA};
-use super::machine::{micros, Input, Micros, Output};
+use super::machine::{micros, LinkInput, Micros, Output};
 use super::mission::{Mission, MissionItem};
 use super::monitor::{Monitor, MonitorEvent, VehicleState};
 use super::peer::{Peer, PeerEvent};
@@ -60,7 +60,7 @@ pub enum SessionCommand {
         /// The BATHYPLAN_PLAN_PROPOSAL to repeat.
         proposal: MavMessage,
         /// Where the decision goes.
-        reply: oneshot::Sender<Decision>,
+        reply: oneshot::Sender<Verdict>,
     },
     /// Read back the mission the autopilot holds (queued like an upload).
     ReadBack {
@@ -162,7 +162,7 @@ struct Core<'a> {
     monitor: Monitor,
     transfer: Option<(Upload, Reply)>,
     queue: VecDeque<Queued>,
-    approval: Option<(Approval, oneshot::Sender<Decision>)>,
+    approval: Option<(Approval, oneshot::Sender<Verdict>)>,
     /// Deadlines of peer, monitor, transfer, approval.
     wake: [Option<Micros>; 4],
     outbox: Vec<MavMessage>,
@@ -218,11 +218,11 @@ impl Core<'_> {
     fn feed(
         &mut self,
         now: Micros,
-        input: Input<'_>,
+        input: LinkInput<'_>,
         io: &mut LinkIo,
         events: &mpsc::Sender<SessionEvent>,
     ) {
-        let tick = matches!(input, Input::Tick);
+        let tick = matches!(input, LinkInput::Tick);
         let due = |w: Option<Micros>| !tick || w.is_some_and(|w| w <= now);
         if due(self.wake[0]) {
             let out = self.peer.handle(now, input);
@@ -277,7 +277,7 @@ impl Core<'_> {
         if self.transfer.as_ref().is_some_and(|(_, r)| r.is_closed()) {
             tracing::info!("mission transfer abandoned by its owner: cancelling");
             let (mut up, reply) = self.transfer.take().expect("checked");
-            let out = up.handle(now, Input::Cancel);
+            let out = up.handle(now, LinkInput::Cancel);
             self.outbox.extend(out.send);
             reply.send(Outcome::Failed(UploadError::Cancelled));
             self.wake[2] = None;
@@ -357,7 +357,7 @@ impl Core<'_> {
 
     fn cancel_all(&mut self, now: Micros) {
         if let Some((mut up, reply)) = self.transfer.take() {
-            let out = up.handle(now, Input::Cancel);
+            let out = up.handle(now, LinkInput::Cancel);
             self.outbox.extend(out.send);
             reply.send(Outcome::Failed(UploadError::Cancelled));
         }
@@ -412,7 +412,7 @@ pub async fn run_session(
         important: VecDeque::new(),
         stats: SessionStats::default(),
     };
-    core.feed(now(), Input::Tick, &mut io, &events);
+    core.feed(now(), LinkInput::Tick, &mut io, &events);
     loop {
         core.schedule(now());
         send_all(&mut io, &mut core.outbox, &mut core.stats).await;
@@ -431,10 +431,10 @@ pub async fn run_session(
         tokio::select! {
             f = io.recv() => {
                 core.stats.frames_in += 1;
-                core.feed(now(), Input::Message(f.system_id(), f.component_id(), &f.message), &mut io, &events);
+                core.feed(now(), LinkInput::Message(f.system_id(), f.component_id(), &f.message), &mut io, &events);
             }
             _ = sleep_until(next.map_or(t0, at)), if next.is_some() => {
-                core.feed(now(), Input::Tick, &mut io, &events);
+                core.feed(now(), LinkInput::Tick, &mut io, &events);
             }
             cmd = commands.recv() => match cmd {
                 Some(c) => core.command(now(), c, &io),

@@ -371,7 +371,7 @@ async fn approval_repeats_until_the_operator_decides() {
     );
     tokio::time::sleep(Duration::from_millis(1200)).await;
     s.write_all(&bytes).await.unwrap();
-    assert_eq!(decision.await.unwrap(), Decision::Rejected);
+    assert_eq!(decision.await.unwrap(), Verdict::Rejected);
     h.stop.send(()).unwrap();
     let (_, stats) = h.task.await.unwrap();
     assert_eq!(stats.approvals, 1);

@@ -1,6 +1,6 @@
-//! Mission upload as a pure state machine: events in ([`Input`]), messages to send, a timer
+//! Mission upload as a pure state machine: events in ([`LinkInput`]), messages to send, a timer
 //! to arm and finally an [`Outcome`] out. No clock, no port: the I/O layer arms a real timer
-//! and feeds `Input::Timer` when it fires; tests script the peer.
+//! and feeds `LinkInput::Timer` when it fires; tests script the peer.
 //!
 //! Upload (mission microservice): MISSION_COUNT → the vehicle requests any seq
 //! (MISSION_REQUEST_INT or legacy MISSION_REQUEST, duplicates and out of order allowed) →
@@ -15,7 +15,7 @@
 use std::time::Duration;
 
 use super::dialect::*;
-use super::machine::{micros, Input, Micros, Output};
+use super::machine::{micros, LinkInput, Micros, Output};
 use super::mission::MissionItem;
 
 /// Target, timeouts and steps of one transfer.
@@ -332,12 +332,12 @@ impl Upload {
     }
 
     /// Feed a message, a tick or a cancel at `now`.
-    pub fn handle(&mut self, now: Micros, input: Input<'_>) -> Output<Outcome> {
+    pub fn handle(&mut self, now: Micros, input: LinkInput<'_>) -> Output<Outcome> {
         self.now = now;
         if matches!(self.state, State::Idle | State::Done) {
             return Output::default();
         }
-        if matches!(input, Input::Tick) {
+        if matches!(input, LinkInput::Tick) {
             match self.deadline {
                 Some(d) if now >= d => self.deadline = None,
                 // Not due yet (or no timer armed): nothing to do.
@@ -348,9 +348,9 @@ impl Upload {
         self.out(step)
     }
 
-    fn step(&mut self, input: Input<'_>) -> Step {
+    fn step(&mut self, input: LinkInput<'_>) -> Step {
         match input {
-            Input::Cancel => {
+            LinkInput::Cancel => {
                 // Tell the vehicle so it drops the half-received mission and keeps the old.
                 let send = match self.state {
                     State::Sending { .. } | State::ReadCount | State::ReadItem { .. } => {
@@ -360,8 +360,8 @@ impl Upload {
                 };
                 self.finish(send, Outcome::Failed(UploadError::Cancelled))
             }
-            Input::Tick => self.on_timer(),
-            Input::Message(sys, comp, msg) => {
+            LinkInput::Tick => self.on_timer(),
+            LinkInput::Message(sys, comp, msg) => {
                 if sys != self.cfg.target_system
                     || (self.cfg.target_component != 0 && comp != self.cfg.target_component)
                 {

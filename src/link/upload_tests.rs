@@ -74,13 +74,13 @@ type Out = Output<Outcome>;
 /// A message from the autopilot, at the machine's current time.
 fn from_ap(u: &mut Upload, m: &MavMessage) -> Out {
     let now = u.now();
-    u.handle(now, Input::Message(AP.0, AP.1, m))
+    u.handle(now, LinkInput::Message(AP.0, AP.1, m))
 }
 
 /// Time passes until the armed timer is due, then the tick.
 fn timer(u: &mut Upload) -> Out {
     let at = u.deadline().unwrap_or(u.now());
-    u.handle(at, Input::Tick)
+    u.handle(at, LinkInput::Tick)
 }
 
 /// The timer an output armed, relative to the machine's time.
@@ -217,7 +217,10 @@ fn error_ack_is_reported_by_name() {
 fn messages_from_other_systems_or_mission_types_are_ignored() {
     let mut u = Upload::new(items(1), cfg());
     u.start(0);
-    assert!(u.handle(0, Input::Message(7, 1, &req(0))).send.is_empty());
+    assert!(u
+        .handle(0, LinkInput::Message(7, 1, &req(0)))
+        .send
+        .is_empty());
     let fence = MavMessage::MISSION_REQUEST_INT(MISSION_REQUEST_INT_DATA {
         seq: 0,
         target_system: 1,
@@ -285,7 +288,7 @@ fn cancel_tells_the_vehicle_and_ends() {
     let mut u = Upload::new(items(3), cfg());
     u.start(0);
     from_ap(&mut u, &req(0));
-    let o = u.handle(0, Input::Cancel);
+    let o = u.handle(0, LinkInput::Cancel);
     assert!(matches!(
         o.send[..],
         [MavMessage::MISSION_ACK(MISSION_ACK_DATA {
@@ -525,7 +528,7 @@ fn download_collects_the_autopilots_items() {
     assert!(matches!(o.send[..], [MavMessage::MISSION_REQUEST_LIST(_)]));
     assert_eq!(o.wake_at, Some(6_500_000));
     // An early tick does nothing; the due one asks again.
-    assert!(u.handle(6_000_000, Input::Tick).send.is_empty());
+    assert!(u.handle(6_000_000, LinkInput::Tick).send.is_empty());
     assert!(matches!(
         timer(&mut u).send[..],
         [MavMessage::MISSION_REQUEST_LIST(_)]

@@ -175,7 +175,7 @@ pub struct DecideRequest {
 
 /// Fixed settings of a mission.
 #[derive(Debug, Clone)]
-pub struct Settings {
+pub struct MissionSettings {
     /// Dives in all, initial survey included.
     pub budget: usize,
     /// The initial survey's dives (cut to the budget).
@@ -219,7 +219,7 @@ pub struct Saved {
 /// The mission state machine.
 #[derive(Debug, Clone)]
 pub struct Machine {
-    s: Settings,
+    s: MissionSettings,
     phase: Phase,
     flown: Vec<MissionDive>,
     /// Dives chosen but not flown yet, in flight order.
@@ -243,7 +243,7 @@ pub struct Machine {
 
 impl Machine {
     /// A machine waiting for the autopilot, the initial survey pending.
-    pub fn new(mut s: Settings) -> Self {
+    pub fn new(mut s: MissionSettings) -> Self {
         s.initial.truncate(s.budget);
         let pending = s
             .initial
@@ -292,7 +292,7 @@ impl Machine {
     /// the autopilot holds once it is found — followed if it still flies it, uploaded again
     /// otherwise; a decision that was pending is taken again; a finished mission stays
     /// finished.
-    pub fn restore(s: Settings, saved: Saved) -> Self {
+    pub fn restore(s: MissionSettings, saved: Saved) -> Self {
         let mut m = Machine::new(s);
         m.flown = saved.flown;
         m.pending = saved.pending;

@@ -3,8 +3,8 @@
 use super::*;
 use crate::policy::PolicyKind;
 
-fn settings(kind: PolicyKind, cycles: usize, initial: usize, budget: usize) -> Settings {
-    Settings {
+fn settings(kind: PolicyKind, cycles: usize, initial: usize, budget: usize) -> MissionSettings {
+    MissionSettings {
         budget,
         initial: (0..initial)
             .map(|i| Dive::new([0.0, i as f64], [10.0, i as f64]))

@@ -24,6 +24,15 @@ pub use html::{html_page, Block};
 pub use survey::{survey_figures, DiveSeries, NamedFigure};
 pub use tracks::tracks;
 
+/// A file of a report (a figure, a page, a table), to be written under the output directory.
+#[derive(Debug, Clone, PartialEq)]
+pub struct OutFile {
+    /// File name under the output directory.
+    pub name: String,
+    /// Its content.
+    pub bytes: Vec<u8>,
+}
+
 /// A drawn figure: PNG bytes, their size, and the value range of its colour scale or y axis
 /// (for the caption).
 #[derive(Debug, Clone, PartialEq)]

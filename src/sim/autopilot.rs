@@ -21,7 +21,7 @@ use crate::link::dialect::*;
 
 use super::engine::Sim;
 use super::scenario::{AutopilotBehaviour, Scenario};
-use super::vehicle::{VehicleEvent, Vertical, Waypoint};
+use super::vehicle::{LocalWaypoint, VehicleEvent, Vertical};
 
 /// ArduSub flight modes (custom_mode) we report.
 const MODE_MANUAL: u32 = 19;
@@ -63,7 +63,7 @@ pub struct AutopilotStats {
 
 /// A mission as flown: the vehicle's waypoints, the seq of each, and whether its z was 0
 /// ("keep the current altitude" on ArduSub).
-type Flown = (Vec<Waypoint>, Vec<u16>, Vec<bool>);
+type Flown = (Vec<LocalWaypoint>, Vec<u16>, Vec<bool>);
 
 /// The autopilot state machine.
 #[derive(Debug)]
@@ -449,7 +449,7 @@ impl Autopilot {
                 return Err(MavMissionResult::MAV_MISSION_INVALID);
             }
             let (x, y) = sim.frame.to_local(LatLon::from_deg_e7(it.x, it.y));
-            wps.push(Waypoint { x, y, z });
+            wps.push(LocalWaypoint { x, y, z });
             seqs.push(it.seq);
             // ArduSub's do_nav_wp: an altitude of exactly 0 means "use the current one".
             keep.push(self.ardusub && it.z == 0.0);
@@ -457,7 +457,7 @@ impl Autopilot {
         Ok((wps, seqs, keep))
     }
 
-    fn set_waypoints(&mut self, wps: Vec<Waypoint>, seqs: Vec<u16>, sim: &mut Sim) {
+    fn set_waypoints(&mut self, wps: Vec<LocalWaypoint>, seqs: Vec<u16>, sim: &mut Sim) {
         sim.vehicle.set_mission(wps);
         self.seq_of = seqs;
         self.keep_alt = Vec::new();
@@ -593,7 +593,7 @@ impl Autopilot {
                         // ArduSub holds position and depth when its mission is done.
                         self.holding = true;
                         let v = &sim.vehicle;
-                        let hold = Waypoint {
+                        let hold = LocalWaypoint {
                             x: v.x,
                             y: v.y,
                             z: Vertical::Depth(v.depth),

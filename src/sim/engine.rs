@@ -14,7 +14,7 @@ use super::dvl_model;
 use super::s81;
 use super::scenario::{DvlFormat, Scenario};
 use super::sonar_model::SonarModel;
-use super::vehicle::{Vehicle, VehicleEvent, Vertical, Waypoint};
+use super::vehicle::{LocalWaypoint, Vehicle, VehicleEvent, Vertical};
 
 /// Simulated time step, microseconds (100 Hz): every stream rate is a multiple of it.
 pub const STEP_US: u64 = 10_000;
@@ -256,22 +256,22 @@ pub const WAYPOINTS_PER_DIVE: usize = 3;
 
 /// The mission a plan becomes in offline mode (and what the link uploads): per dive, its start
 /// and end at the dive depth or altitude, then a surface point at its end.
-pub fn mission_from_plan(plan: &PlanFile, z: Vertical) -> Vec<Waypoint> {
+pub fn mission_from_plan(plan: &PlanFile, z: Vertical) -> Vec<LocalWaypoint> {
     plan.dives
         .iter()
         .flat_map(|d| {
             [
-                Waypoint {
+                LocalWaypoint {
                     x: d.start[0],
                     y: d.start[1],
                     z,
                 },
-                Waypoint {
+                LocalWaypoint {
                     x: d.end[0],
                     y: d.end[1],
                     z,
                 },
-                Waypoint {
+                LocalWaypoint {
                     x: d.end[0],
                     y: d.end[1],
                     z: Vertical::Depth(0.0),

@@ -61,7 +61,7 @@ impl Ports {
 
 /// What a run did, for its last line.
 #[derive(Debug, Clone, Default)]
-pub struct Summary {
+pub struct SimSummary {
     /// Simulated seconds of the run.
     pub simulated_s: f64,
     /// Wall seconds of the run.
@@ -74,7 +74,7 @@ pub struct Summary {
     pub autopilot: String,
 }
 
-impl fmt::Display for Summary {
+impl fmt::Display for SimSummary {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         write!(
             f,
@@ -116,7 +116,7 @@ pub fn run_live(
     bed_grid: &AscGrid,
     opts: LiveOptions,
     announce: impl FnOnce(&Ports),
-) -> anyhow::Result<Summary> {
+) -> anyhow::Result<SimSummary> {
     let mut sonar = Pty::open().context("opening the sonar pseudo-terminal")?;
     let mut dvl = Pty::open().context("opening the DVL pseudo-terminal")?;
     let mut ap_port = Pty::open().context("opening the autopilot pseudo-terminal")?;
@@ -209,7 +209,7 @@ pub fn run_live(
     if let Some(t) = &mut truth {
         t.flush()?;
     }
-    let s = Summary {
+    let s = SimSummary {
         simulated_s: sim.elapsed(),
         wall_s: wall0.elapsed().as_secs_f64(),
         written: [

@@ -11,7 +11,7 @@ pub use crate::link::mission::Vertical;
 
 /// A waypoint in local metres.
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Waypoint {
+pub struct LocalWaypoint {
     /// Local x (east), m.
     pub x: f64,
     /// Local y (north), m.
@@ -68,7 +68,7 @@ pub struct Vehicle {
     /// Vertical speed, m/s, positive down.
     pub vz: f64,
     /// The mission and the index of the item being flown (`None`: idle at the surface).
-    pub mission: Vec<Waypoint>,
+    pub mission: Vec<LocalWaypoint>,
     /// Index into `mission` of the item being flown.
     pub current: Option<usize>,
 }
@@ -90,7 +90,7 @@ impl Vehicle {
     }
 
     /// Replace the mission (not yet started).
-    pub fn set_mission(&mut self, mission: Vec<Waypoint>) {
+    pub fn set_mission(&mut self, mission: Vec<LocalWaypoint>) {
         self.mission = mission;
         self.current = None;
     }
@@ -210,17 +210,17 @@ mod tests {
         let bed = Lakebed::Flat { depth: 10.0 };
         let mut v = Vehicle::new(VehicleSettings::default(), 0.0, 0.0);
         v.set_mission(vec![
-            Waypoint {
+            LocalWaypoint {
                 x: 0.0,
                 y: 0.0,
                 z: Vertical::Depth(3.0),
             },
-            Waypoint {
+            LocalWaypoint {
                 x: 60.0,
                 y: 0.0,
                 z: Vertical::Depth(3.0),
             },
-            Waypoint {
+            LocalWaypoint {
                 x: 60.0,
                 y: 0.0,
                 z: Vertical::Depth(0.0),
@@ -261,7 +261,7 @@ mod tests {
             gy: 0.0,
         };
         let mut v = Vehicle::new(VehicleSettings::default(), 0.0, 0.0);
-        v.set_mission(vec![Waypoint {
+        v.set_mission(vec![LocalWaypoint {
             x: 100.0,
             y: 0.0,
             z: Vertical::Altitude(3.0),
@@ -271,7 +271,7 @@ mod tests {
         let alt = bed.depth(v.x, v.y).unwrap() - v.depth;
         assert!((alt - 3.0).abs() < 0.2, "altitude {alt}");
         // A depth below the bed is clamped to the minimum altitude.
-        v.set_mission(vec![Waypoint {
+        v.set_mission(vec![LocalWaypoint {
             x: 200.0,
             y: 0.0,
             z: Vertical::Depth(50.0),
@@ -287,7 +287,7 @@ mod tests {
         let bed = Lakebed::Flat { depth: 10.0 };
         let mut v = Vehicle::new(VehicleSettings::default(), 0.0, 0.0);
         v.heading = 0.0;
-        v.set_mission(vec![Waypoint {
+        v.set_mission(vec![LocalWaypoint {
             x: 0.0,
             y: -3.0,
             z: Vertical::Depth(0.0),
@@ -309,9 +309,9 @@ mod tests {
             let bed = Lakebed::PaperSite;
             let mut v = Vehicle::new(VehicleSettings::default(), 50.0, 25.0);
             v.heading = heading;
-            let mission: Vec<Waypoint> = wps
+            let mission: Vec<LocalWaypoint> = wps
                 .iter()
-                .map(|&(x, y, d)| Waypoint { x, y, z: Vertical::Depth(d) })
+                .map(|&(x, y, d)| LocalWaypoint { x, y, z: Vertical::Depth(d) })
                 .collect();
             let mut length = 0.0;
             let (mut px, mut py) = (50.0, 25.0);

@@ -5,7 +5,7 @@
 use std::path::Path;
 
 use bathyplan::config::Config;
-use bathyplan::experiment::{self, DepthSource, Kind, Settings, Site};
+use bathyplan::experiment::{self, DepthSource, ExperimentSettings, Kind, Site};
 use bathyplan::grid::Grid;
 use bathyplan::lakebed::Lakebed;
 use serde_json::Value;
@@ -135,11 +135,11 @@ fn the_same_seed_gives_identical_metrics_through_the_sonar_pipeline() {
 #[test]
 fn oracle_variance_planning_ends_below_lawnmower_and_overlap_on_built_in_beds() {
     let cfg = Config::default();
-    let settings = Settings {
+    let settings = ExperimentSettings {
         seeds: 2,
         sources: vec![DepthSource::Oracle],
         ablations: false,
-        ..Settings::default()
+        ..ExperimentSettings::default()
     };
     for bed in ["paper-site", "bump"] {
         let site = Site::built_in(bed, cfg.map.resolution).unwrap().unwrap();
@@ -262,10 +262,10 @@ fn replanning_policies_agree_where_they_must() {
     let asc = bathyplan::grid::AscGrid::read(Path::new(&write_bed(tmp.path()))).unwrap();
     let site = Site::from_asc("bed.asc", asc, 1.0).unwrap();
     for threshold in [1e9, 0.0] {
-        let settings = Settings {
+        let settings = ExperimentSettings {
             sources: vec![DepthSource::Oracle],
             selective_threshold: threshold,
-            ..Settings::default()
+            ..ExperimentSettings::default()
         };
         let out = experiment::run(Kind::Replan, &site, &cfg, &settings).unwrap();
         let run = |s: &str| {

@@ -490,7 +490,7 @@ for mid in ids:
 /// station would use): its BATHYPLAN_PLAN_DECISION decodes here, our PROPOSAL decodes there.
 #[test]
 fn our_messages_interoperate_with_pymavlink_generated_from_our_xml() {
-    use bathyplan::link::approval::{proposal, Approval, Decision};
+    use bathyplan::link::approval::{proposal, Approval, Verdict};
     let dir = tempfile::tempdir().unwrap();
     let module = dir.path().join("bathyplan_dialect.py");
     let xml = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("proto/bathyplan.xml");
@@ -543,8 +543,8 @@ print(d.MAVLink_bathyplan_plan_decision_message(1, 191, msg.plan_id, d.BATHYPLAN
     let mut a = Approval::new(4242, p, std::time::Duration::from_secs(2), (1, 191));
     a.start(0);
     let input =
-        bathyplan::link::machine::Input::Message(f.system_id(), f.component_id(), &f.message);
-    assert_eq!(a.handle(0, input).events, vec![Decision::Approved]);
+        bathyplan::link::machine::LinkInput::Message(f.system_id(), f.component_id(), &f.message);
+    assert_eq!(a.handle(0, input).events, vec![Verdict::Approved]);
 }
 
 /// Without --depth or --altitude, `upload` flies the configured `link.depth_m` (or

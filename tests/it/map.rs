@@ -110,7 +110,7 @@ fn top_decile_overlap(a: &[f64], b: &[f64]) -> f64 {
 
 #[test]
 fn inducing_and_local_maps_match_the_exact_gp_on_sonar_tracks() {
-    use bathyplan::gp::example::{sonar_points, Swath};
+    use bathyplan::gp::example::{sonar_points, Sampling};
     use bathyplan::gp::{DepthMap, MapConfig};
     use bathyplan::grid::Grid;
     use bathyplan::lakebed::Lakebed;
@@ -120,7 +120,7 @@ fn inducing_and_local_maps_match_the_exact_gp_on_sonar_tracks() {
         .iter()
         .map(|&y| ((0.0, y), (40.0, y)))
         .collect();
-    let swath = Swath {
+    let swath = Sampling {
         half_width: 3.0,
         ping_spacing: 1.0,
         sample_spacing: 0.75,
@@ -236,7 +236,7 @@ struct GridCase {
 /// The 16 cases: ℓ 2–20 m, swaths sparse and dense relative to ℓ, gaps between tracks of
 /// ½ ℓ and 1½ ℓ, σn 5 cm.
 fn grid_cases() -> Vec<GridCase> {
-    use bathyplan::gp::example::{sonar_points, Swath};
+    use bathyplan::gp::example::{sonar_points, Sampling};
     use bathyplan::grid::Grid;
     use bathyplan::lakebed::Lakebed;
 
@@ -263,7 +263,7 @@ fn grid_cases() -> Vec<GridCase> {
                         ((0.0, y), (len, y))
                     })
                     .collect();
-                let swath = Swath {
+                let swath = Sampling {
                     half_width: hw,
                     ping_spacing: ping,
                     sample_spacing: sample,
