@@ -24,7 +24,8 @@ use super::setup::{DaemonError, Prepared};
 use super::shutdown;
 use super::state_dir::StateDir;
 use super::worker::{Job, Reply, Worker, WorkerSetup, WorkerShared};
-use crate::journal::{Journal, Port as JPort, Stamp};
+use crate::config::Config;
+use crate::journal::{Journal, JournalHandle, Port as JPort, Stamp};
 
 /// The journal event kind written at every start: `config` (TOML), `origin`, `initial`.
 pub const START_EVENT: &str = "start";
@@ -97,18 +98,7 @@ pub async fn run(
         .await
         .map_err(|e| DaemonError::Link(format!("{:?}: {e}", p.link)))?;
     let state = StateDir::create(&p.state)?;
-    let (journal, recovered) = Journal::spawn(&state.path("journal"), &cfg.journal)
-        .map_err(|e| DaemonError::Config(format!("journal: {e}")))?;
-    if recovered.lost_bytes > 0 || recovered.damaged_bytes > 0 {
-        tracing::warn!(
-            lost_bytes = recovered.lost_bytes,
-            damaged_bytes = recovered.damaged_bytes,
-            records = recovered.records,
-            "journal: a torn or damaged tail was cut on open"
-        );
-    } else {
-        tracing::info!(records = recovered.records, "journal open");
-    }
+    let journal = open_journal(&state, cfg)?;
     let notify = super::notify::Notifier::from_env();
     let (trigger, shutdown) = shutdown::channel();
 
@@ -141,38 +131,7 @@ pub async fn run(
     // Recovery: what the journal holds goes through the worker before any new byte.
     notify.extend_timeout(Duration::from_secs(90));
     notify.status("recovering from the journal");
-    let t_rec = Instant::now();
-    let rec = super::recovery::rebuild(
-        &state.path("journal"),
-        cfg.ports.sonar_format,
-        cfg.ports.dvl_format,
-        cfg.link.system_id,
-        |job| {
-            let _ = jobs.send(job);
-        },
-    )
-    .map_err(|e| {
-        DaemonError::Config(format!("journal {}: {e}", state.path("journal").display()))
-    })?;
-    let resumed = rec.saved.is_some() || rec.records > 0;
-    if resumed {
-        tracing::info!(
-            records = rec.records,
-            pings = rec.sonar_pings,
-            dvl = rec.dvl_records,
-            fixes = rec.gps_fixes,
-            dives_flown = rec.dives_flown,
-            earlier_recoveries = rec.earlier_recoveries,
-            hyper = rec.hyper.is_some(),
-            ms = t_rec.elapsed().as_millis() as u64,
-            "recovered from the journal"
-        );
-        journal.append_event_json(super::recovery::RECOVERED_EVENT, Stamp::now(), &rec);
-        let _ = intake.control(JobMark::Snapshot {
-            done: rec.dives_flown,
-        });
-    }
-    let recoveries = rec.earlier_recoveries + u64::from(resumed);
+    let (rec, recoveries) = recover(&state, cfg, &jobs, &journal, &intake)?;
     // What `bathyplan replay` needs to run this mission again: the config and the frame.
     journal.append_event_json(
         START_EVENT,
@@ -223,28 +182,13 @@ pub async fn run(
         .await
     });
 
-    let settings = MissionSettings {
-        budget: m.budget,
-        initial: p.initial.clone(),
-        policy: cfg.policy.clone(),
-        upload_attempts: m.upload_attempts,
-        upload_retry_ms: (m.upload_retry_s * 1000.0) as u64,
-        speed_mps: cfg.plan.speed,
-        dive_slack_ms: (m.dive_slack_s * 1000.0) as u64,
-    };
+    let settings = mission_settings(&p);
     let machine = match rec.saved.clone() {
         Some(saved) => Machine::restore(settings, saved),
         None => Machine::new(settings),
     };
     let saved_json = serde_json::to_string(&machine.saved()).unwrap_or_default();
-    let opts = MissionOptions::from_link(
-        &cfg.link,
-        if cfg.link.altitude_m > 0.0 {
-            Vertical::Altitude(cfg.link.altitude_m)
-        } else {
-            Vertical::Depth(cfg.link.depth_m)
-        },
-    );
+    let opts = mission_options(cfg);
     let (up_tx, mut up_rx) = mpsc::unbounded_channel::<(u32, Result<(), String>)>();
     let (chk_tx, mut chk_rx) = mpsc::unbounded_channel::<(u32, bool)>();
     // Operator approval answers: (the decision waiting for it, approved?).
@@ -381,4 +325,90 @@ pub async fn run(
     report.ok_or_else(|| {
         DaemonError::Link("the daemon stopped before the mission report was written".into())
     })
+}
+
+/// Open (or create) the journal, cutting a torn tail; says what it found.
+fn open_journal(state: &StateDir, cfg: &Config) -> Result<JournalHandle, DaemonError> {
+    let (journal, recovered) = Journal::spawn(&state.path("journal"), &cfg.journal)
+        .map_err(|e| DaemonError::Config(format!("journal: {e}")))?;
+    if recovered.lost_bytes > 0 || recovered.damaged_bytes > 0 {
+        tracing::warn!(
+            lost_bytes = recovered.lost_bytes,
+            damaged_bytes = recovered.damaged_bytes,
+            records = recovered.records,
+            "journal: a torn or damaged tail was cut on open"
+        );
+    } else {
+        tracing::info!(records = recovered.records, "journal open");
+    }
+    Ok(journal)
+}
+
+/// Run what the journal holds through the worker (before any new byte); returns what was
+/// rebuilt and how many recoveries this mission has had, this one included.
+fn recover(
+    state: &StateDir,
+    cfg: &Config,
+    jobs: &crossbeam_channel::Sender<Job>,
+    journal: &JournalHandle,
+    intake: &Intake,
+) -> Result<(super::recovery::Recovered, u64), DaemonError> {
+    let t_rec = Instant::now();
+    let rec = super::recovery::rebuild(
+        &state.path("journal"),
+        cfg.ports.sonar_format,
+        cfg.ports.dvl_format,
+        cfg.link.system_id,
+        |job| {
+            let _ = jobs.send(job);
+        },
+    )
+    .map_err(|e| {
+        DaemonError::Config(format!("journal {}: {e}", state.path("journal").display()))
+    })?;
+    let resumed = rec.saved.is_some() || rec.records > 0;
+    if resumed {
+        tracing::info!(
+            records = rec.records,
+            pings = rec.sonar_pings,
+            dvl = rec.dvl_records,
+            fixes = rec.gps_fixes,
+            dives_flown = rec.dives_flown,
+            earlier_recoveries = rec.earlier_recoveries,
+            hyper = rec.hyper.is_some(),
+            ms = t_rec.elapsed().as_millis() as u64,
+            "recovered from the journal"
+        );
+        journal.append_event_json(super::recovery::RECOVERED_EVENT, Stamp::now(), &rec);
+        let _ = intake.control(JobMark::Snapshot {
+            done: rec.dives_flown,
+        });
+    }
+    let recoveries = rec.earlier_recoveries + u64::from(resumed);
+    Ok((rec, recoveries))
+}
+
+/// The mission machine's fixed settings, from the config and the initial survey.
+fn mission_settings(p: &Prepared) -> MissionSettings {
+    let (cfg, m) = (&p.cfg, &p.cfg.mission);
+    MissionSettings {
+        budget: m.budget,
+        initial: p.initial.clone(),
+        policy: cfg.policy.clone(),
+        upload_attempts: m.upload_attempts,
+        upload_retry_ms: (m.upload_retry_s * 1000.0) as u64,
+        speed_mps: cfg.plan.speed,
+        dive_slack_ms: (m.dive_slack_s * 1000.0) as u64,
+    }
+}
+
+/// How plans become autopilot missions: the link's options, at the configured altitude
+/// (when set) or depth.
+fn mission_options(cfg: &Config) -> MissionOptions {
+    let z = if cfg.link.altitude_m > 0.0 {
+        Vertical::Altitude(cfg.link.altitude_m)
+    } else {
+        Vertical::Depth(cfg.link.depth_m)
+    };
+    MissionOptions::from_link(&cfg.link, z)
 }
