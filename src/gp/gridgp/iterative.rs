@@ -252,97 +252,11 @@ impl GridGp {
                 "bad iterative settings {settings:?}"
             )));
         }
-        let g = self.nodes;
-        let (nx, ny, n) = (g.nx, g.ny, g.len());
-        let c = settings.core;
-        let (tx, ty) = (nx.div_ceil(c), ny.div_ceil(c));
-        let halo_x = (settings.halo / (g.hx * self.inv_ls[0])).ceil() as usize;
-        let halo_y = (settings.halo / (g.hy * self.inv_ls[1])).ceil() as usize;
-        let node_x = |x: f64| (((x - g.x0) / g.hx).round().max(0.0) as usize).min(nx - 1);
-        let node_y = |y: f64| (((y - g.y0) / g.hy).round().max(0.0) as usize).min(ny - 1);
-        let cols = groups(xs, node_x, c, tx);
-        let rows = groups(ys, node_y, c, ty);
-        let mut tiles = Vec::with_capacity(tx * ty);
-        let ring = settings.ring;
-        for (b, &(q0, q1)) in rows.iter().enumerate() {
-            for (a, &(p0, p1)) in cols.iter().enumerate() {
-                let core = Window {
-                    i0: a * c,
-                    i1: ((a + 1) * c).min(nx),
-                    j0: b * c,
-                    j1: ((b + 1) * c).min(ny),
-                };
-                let win = Window {
-                    i0: core.i0.saturating_sub(halo_x),
-                    i1: (core.i1 + halo_x).min(nx),
-                    j0: core.j0.saturating_sub(halo_y),
-                    j1: (core.j1 + halo_y).min(ny),
-                };
-                let ext = Window {
-                    i0: core.i0.saturating_sub(ring).max(win.i0),
-                    i1: (core.i1 + ring).min(win.i1),
-                    j0: core.j0.saturating_sub(ring).max(win.j0),
-                    j1: (core.j1 + ring).min(win.j1),
-                };
-                tiles.push(Tile {
-                    core,
-                    ext,
-                    win,
-                    cells: (p0, p1, q0, q1),
-                });
-            }
-        }
+        let n = self.nodes.len();
+        let tiles = self.tiles(settings, xs, ys);
         // Windows: the preconditioner's blocks and the cells' variances.
-        let solves: Vec<Result<TileSolve, GpError>> = par_map(&tiles, threads, |t| {
-            let (p0, p1, q0, q1) = t.cells;
-            let ncell = (p1 - p0) * (q1 - q0);
-            if !self.has_data(t.win) {
-                return Ok(TileSolve {
-                    block: None,
-                    variance: vec![self.sf2; ncell],
-                });
-            }
-            let m = t.win.len();
-            let mut p = self.assemble(t.win);
-            if !dense::cholesky(&mut p, m, 1) {
-                return Err(GpError::NotPositiveDefinite(0.0));
-            }
-            for k in 0..m {
-                p[k * m..k * m + k].iter_mut().for_each(|v| *v = 0.0);
-            }
-            let mut sigma = dense::inverse_from_cholesky(&p, m, 1);
-            drop(p);
-            for k in 0..m {
-                for r in k + 1..m {
-                    sigma[r * m + k] = sigma[k * m + r];
-                }
-            }
-            let wx = t.win.i1 - t.win.i0;
-            let e = t.ext;
-            let core_idx: Vec<usize> = (e.j0..e.j1)
-                .flat_map(|j| (e.i0..e.i1).map(move |i| (j - t.win.j0) * wx + i - t.win.i0))
-                .collect();
-            let block: Vec<f64> = core_idx
-                .iter()
-                .flat_map(|&b| core_idx.iter().map(move |&a| (a, b)))
-                .map(|(a, b)| sigma[b * m + a])
-                .collect();
-            let variance = if ncell > 0 {
-                self.predict_in(t.win, None, Some(&sigma), &xs[p0..p1], &ys[q0..q1])
-                    .into_iter()
-                    .map(|c| c.variance)
-                    .collect()
-            } else {
-                Vec::new()
-            };
-            if !block.iter().chain(&variance).all(|v| v.is_finite()) {
-                return Err(GpError::NonFinite("inducing grid window"));
-            }
-            Ok(TileSolve {
-                block: Some(block),
-                variance,
-            })
-        });
+        let solves: Vec<Result<TileSolve, GpError>> =
+            par_map(&tiles, threads, |t| self.solve_tile(t, xs, ys));
         let solves: Vec<TileSolve> = solves.into_iter().collect::<Result<_, _>>()?;
         let windows = solves.iter().filter(|s| s.block.is_some()).count();
         // Right-hand sides c·Σσ⁻²φy and c·Σσ⁻²φ.
@@ -352,119 +266,16 @@ impl GridGp {
             self.s1.iter().map(|v| cc * v).collect(),
         ];
         let op = Operator::new(self);
-        let precond = |r: [&[f64]; 2], z: [&mut [f64]; 2]| {
-            let [z0, z1] = z;
-            z0.iter_mut().for_each(|v| *v = 0.0);
-            z1.iter_mut().for_each(|v| *v = 0.0);
-            for (t, s) in tiles.iter().zip(&solves) {
-                let k = match s.block {
-                    Some(_) => &t.ext,
-                    None => &t.core,
-                };
-                let nc = k.len();
-                let idx = |u: usize| (k.j0 + u / (k.i1 - k.i0)) * nx + k.i0 + u % (k.i1 - k.i0);
-                match &s.block {
-                    None => {
-                        for u in 0..nc {
-                            z0[idx(u)] += r[0][idx(u)];
-                            z1[idx(u)] += r[1][idx(u)];
-                        }
-                    }
-                    Some(bl) => {
-                        let ra: Vec<f64> = (0..nc).map(|u| r[0][idx(u)]).collect();
-                        let rb: Vec<f64> = (0..nc).map(|u| r[1][idx(u)]).collect();
-                        for u in 0..nc {
-                            let col = &bl[u * nc..(u + 1) * nc];
-                            z0[idx(u)] += dot(col, &ra);
-                            z1[idx(u)] += dot(col, &rb);
-                        }
-                    }
-                }
-            }
-        };
+        let nx = self.nodes.nx;
+        let precond = |r: [&[f64]; 2], z: [&mut [f64]; 2]| precondition(&tiles, &solves, nx, r, z);
         // Preconditioned CG on both right-hand sides, warm-started.
-        let mut x: [Vec<f64>; 2] = if state.alpha_y.len() == n && state.alpha_1.len() == n {
+        let x0: [Vec<f64>; 2] = if state.alpha_y.len() == n && state.alpha_1.len() == n {
             [state.alpha_y.clone(), state.alpha_1.clone()]
         } else {
             [vec![0.0; n], vec![0.0; n]]
         };
-        let mut r = [vec![0.0; n], vec![0.0; n]];
-        {
-            let [r0, r1] = &mut r;
-            op.apply([&x[0], &x[1]], [r0, r1], threads);
-        }
-        for k in 0..2 {
-            r[k].iter_mut().zip(&b[k]).for_each(|(r, b)| *r = b - *r);
-        }
-        let bnorm = [dot(&b[0], &b[0]).sqrt(), dot(&b[1], &b[1]).sqrt()];
-        let rel = |r: &[Vec<f64>; 2], k: usize| {
-            if bnorm[k] > 0.0 {
-                dot(&r[k], &r[k]).sqrt() / bnorm[k]
-            } else {
-                0.0
-            }
-        };
-        let mut z = [vec![0.0; n], vec![0.0; n]];
-        {
-            let [z0, z1] = &mut z;
-            precond([&r[0], &r[1]], [z0, z1]);
-        }
-        let mut d = z.clone();
-        let mut rz = [dot(&r[0], &z[0]), dot(&r[1], &z[1])];
-        let mut q = [vec![0.0; n], vec![0.0; n]];
-        let mut done = [rel(&r, 0) <= settings.tol, rel(&r, 1) <= settings.tol];
-        let mut it = 0;
-        while !(done[0] && done[1]) && it < settings.max_iter {
-            it += 1;
-            {
-                let [q0, q1] = &mut q;
-                op.apply([&d[0], &d[1]], [q0, q1], threads);
-            }
-            for k in 0..2 {
-                if done[k] {
-                    continue;
-                }
-                let dq = dot(&d[k], &q[k]);
-                if dq.is_nan() || dq <= 0.0 {
-                    done[k] = true;
-                    continue;
-                }
-                let a = rz[k] / dq;
-                x[k].iter_mut().zip(&d[k]).for_each(|(x, d)| *x += a * d);
-                r[k].iter_mut().zip(&q[k]).for_each(|(r, q)| *r -= a * q);
-            }
-            {
-                let [z0, z1] = &mut z;
-                precond([&r[0], &r[1]], [z0, z1]);
-            }
-            for k in 0..2 {
-                if done[k] {
-                    continue;
-                }
-                if rel(&r, k) <= settings.tol {
-                    done[k] = true;
-                    continue;
-                }
-                let rz_new = dot(&r[k], &z[k]);
-                let beta = rz_new / rz[k];
-                rz[k] = rz_new;
-                d[k].iter_mut()
-                    .zip(&z[k])
-                    .for_each(|(d, z)| *d = z + beta * *d);
-            }
-        }
-        // The true residual (the recurrence drifts from it over many iterations).
-        {
-            let [q0, q1] = &mut q;
-            op.apply([&x[0], &x[1]], [q0, q1], threads);
-        }
-        for k in 0..2 {
-            r[k].iter_mut()
-                .zip(&b[k])
-                .zip(&q[k])
-                .for_each(|((r, b), q)| *r = b - q);
-        }
-        let residual = rel(&r, 0).max(rel(&r, 1));
+        let apply = |x: [&[f64]; 2], y: [&mut [f64]; 2]| op.apply(x, y, threads);
+        let (x, it, residual) = conjugate_gradients(apply, precond, &b, x0, settings);
         let converged = residual <= 10.0 * settings.tol;
         if !x.iter().flatten().all(|v| v.is_finite()) {
             return Err(GpError::NonFinite("inducing grid mean"));
@@ -480,45 +291,8 @@ impl GridGp {
             );
         }
         // Means per tile from the global weights, over the nodes within reach of its cells.
-        let (mx, my) = self.reach();
-        let means: Vec<Vec<CellPrediction>> = par_map(&tiles, threads, |t| {
-            let (p0, p1, q0, q1) = t.cells;
-            if p1 == p0 || q1 == q0 {
-                return Vec::new();
-            }
-            let (i0, i1) = axis_range(
-                g.x0,
-                g.hx,
-                nx,
-                0.5 * (xs[p0] + xs[p1 - 1]),
-                0.5 * (xs[p1 - 1] - xs[p0]) + mx,
-            );
-            let (j0, j1) = axis_range(
-                g.y0,
-                g.hy,
-                ny,
-                0.5 * (ys[q0] + ys[q1 - 1]),
-                0.5 * (ys[q1 - 1] - ys[q0]) + my,
-            );
-            let win = Window { i0, i1, j0, j1 };
-            if win.is_empty() {
-                return vec![
-                    CellPrediction {
-                        a: 0.0,
-                        w: 1.0,
-                        variance: 0.0
-                    };
-                    (p1 - p0) * (q1 - q0)
-                ];
-            }
-            let gather = |s: &[f64]| -> Vec<f64> {
-                (j0..j1)
-                    .flat_map(|j| s[j * nx + i0..j * nx + i1].iter().copied())
-                    .collect()
-            };
-            let (ay, a1) = (gather(&x[0]), gather(&x[1]));
-            self.predict_in(win, Some((&ay, &a1)), None, &xs[p0..p1], &ys[q0..q1])
-        });
+        let means: Vec<Vec<CellPrediction>> =
+            par_map(&tiles, threads, |t| self.tile_means(t, &x, xs, ys));
         let px = xs.len();
         let mut out = vec![
             CellPrediction {
@@ -557,4 +331,283 @@ impl GridGp {
             },
         ))
     }
+
+    /// The grid cut into `settings.core`-node tiles, each with its window (core + halo) and
+    /// the cells whose nearest node lies in its core.
+    fn tiles(&self, settings: &IterativeSettings, xs: &[f64], ys: &[f64]) -> Vec<Tile> {
+        let g = self.nodes;
+        let (nx, ny) = (g.nx, g.ny);
+        let c = settings.core;
+        let (tx, ty) = (nx.div_ceil(c), ny.div_ceil(c));
+        let halo_x = (settings.halo / (g.hx * self.inv_ls[0])).ceil() as usize;
+        let halo_y = (settings.halo / (g.hy * self.inv_ls[1])).ceil() as usize;
+        let node_x = |x: f64| (((x - g.x0) / g.hx).round().max(0.0) as usize).min(nx - 1);
+        let node_y = |y: f64| (((y - g.y0) / g.hy).round().max(0.0) as usize).min(ny - 1);
+        let cols = groups(xs, node_x, c, tx);
+        let rows = groups(ys, node_y, c, ty);
+        let mut tiles = Vec::with_capacity(tx * ty);
+        let ring = settings.ring;
+        for (b, &(q0, q1)) in rows.iter().enumerate() {
+            for (a, &(p0, p1)) in cols.iter().enumerate() {
+                let core = Window {
+                    i0: a * c,
+                    i1: ((a + 1) * c).min(nx),
+                    j0: b * c,
+                    j1: ((b + 1) * c).min(ny),
+                };
+                let win = Window {
+                    i0: core.i0.saturating_sub(halo_x),
+                    i1: (core.i1 + halo_x).min(nx),
+                    j0: core.j0.saturating_sub(halo_y),
+                    j1: (core.j1 + halo_y).min(ny),
+                };
+                let ext = Window {
+                    i0: core.i0.saturating_sub(ring).max(win.i0),
+                    i1: (core.i1 + ring).min(win.i1),
+                    j0: core.j0.saturating_sub(ring).max(win.j0),
+                    j1: (core.j1 + ring).min(win.j1),
+                };
+                tiles.push(Tile {
+                    core,
+                    ext,
+                    win,
+                    cells: (p0, p1, q0, q1),
+                });
+            }
+        }
+        tiles
+    }
+
+    /// One tile's window solved densely: the preconditioner block over its extended core
+    /// and its cells' variances (`None` block where the window holds no data).
+    fn solve_tile(&self, t: &Tile, xs: &[f64], ys: &[f64]) -> Result<TileSolve, GpError> {
+        let (p0, p1, q0, q1) = t.cells;
+        let ncell = (p1 - p0) * (q1 - q0);
+        if !self.has_data(t.win) {
+            return Ok(TileSolve {
+                block: None,
+                variance: vec![self.sf2; ncell],
+            });
+        }
+        let m = t.win.len();
+        let mut p = self.assemble(t.win);
+        if !dense::cholesky(&mut p, m, 1) {
+            return Err(GpError::NotPositiveDefinite(0.0));
+        }
+        for k in 0..m {
+            p[k * m..k * m + k].iter_mut().for_each(|v| *v = 0.0);
+        }
+        let mut sigma = dense::inverse_from_cholesky(&p, m, 1);
+        drop(p);
+        for k in 0..m {
+            for r in k + 1..m {
+                sigma[r * m + k] = sigma[k * m + r];
+            }
+        }
+        let wx = t.win.i1 - t.win.i0;
+        let e = t.ext;
+        let core_idx: Vec<usize> = (e.j0..e.j1)
+            .flat_map(|j| (e.i0..e.i1).map(move |i| (j - t.win.j0) * wx + i - t.win.i0))
+            .collect();
+        let block: Vec<f64> = core_idx
+            .iter()
+            .flat_map(|&b| core_idx.iter().map(move |&a| (a, b)))
+            .map(|(a, b)| sigma[b * m + a])
+            .collect();
+        let variance = if ncell > 0 {
+            self.predict_in(t.win, None, Some(&sigma), &xs[p0..p1], &ys[q0..q1])
+                .into_iter()
+                .map(|c| c.variance)
+                .collect()
+        } else {
+            Vec::new()
+        };
+        if !block.iter().chain(&variance).all(|v| v.is_finite()) {
+            return Err(GpError::NonFinite("inducing grid window"));
+        }
+        Ok(TileSolve {
+            block: Some(block),
+            variance,
+        })
+    }
+
+    /// The posterior means of one tile's cells from the global weights `x`, over the nodes
+    /// within the kernel's reach of them.
+    fn tile_means(
+        &self,
+        t: &Tile,
+        x: &[Vec<f64>; 2],
+        xs: &[f64],
+        ys: &[f64],
+    ) -> Vec<CellPrediction> {
+        let g = self.nodes;
+        let (nx, ny) = (g.nx, g.ny);
+        let (mx, my) = self.reach();
+        let (p0, p1, q0, q1) = t.cells;
+        if p1 == p0 || q1 == q0 {
+            return Vec::new();
+        }
+        let (i0, i1) = axis_range(
+            g.x0,
+            g.hx,
+            nx,
+            0.5 * (xs[p0] + xs[p1 - 1]),
+            0.5 * (xs[p1 - 1] - xs[p0]) + mx,
+        );
+        let (j0, j1) = axis_range(
+            g.y0,
+            g.hy,
+            ny,
+            0.5 * (ys[q0] + ys[q1 - 1]),
+            0.5 * (ys[q1 - 1] - ys[q0]) + my,
+        );
+        let win = Window { i0, i1, j0, j1 };
+        if win.is_empty() {
+            return vec![
+                CellPrediction {
+                    a: 0.0,
+                    w: 1.0,
+                    variance: 0.0
+                };
+                (p1 - p0) * (q1 - q0)
+            ];
+        }
+        let gather = |s: &[f64]| -> Vec<f64> {
+            (j0..j1)
+                .flat_map(|j| s[j * nx + i0..j * nx + i1].iter().copied())
+                .collect()
+        };
+        let (ay, a1) = (gather(&x[0]), gather(&x[1]));
+        self.predict_in(win, Some((&ay, &a1)), None, &xs[p0..p1], &ys[q0..q1])
+    }
+}
+
+/// The block-Jacobi preconditioner: each tile's dense block on its extended core (the
+/// identity on tiles without data), summed.
+fn precondition(
+    tiles: &[Tile],
+    solves: &[TileSolve],
+    nx: usize,
+    r: [&[f64]; 2],
+    z: [&mut [f64]; 2],
+) {
+    let [z0, z1] = z;
+    z0.iter_mut().for_each(|v| *v = 0.0);
+    z1.iter_mut().for_each(|v| *v = 0.0);
+    for (t, s) in tiles.iter().zip(solves) {
+        let k = match s.block {
+            Some(_) => &t.ext,
+            None => &t.core,
+        };
+        let nc = k.len();
+        let idx = |u: usize| (k.j0 + u / (k.i1 - k.i0)) * nx + k.i0 + u % (k.i1 - k.i0);
+        match &s.block {
+            None => {
+                for u in 0..nc {
+                    z0[idx(u)] += r[0][idx(u)];
+                    z1[idx(u)] += r[1][idx(u)];
+                }
+            }
+            Some(bl) => {
+                let ra: Vec<f64> = (0..nc).map(|u| r[0][idx(u)]).collect();
+                let rb: Vec<f64> = (0..nc).map(|u| r[1][idx(u)]).collect();
+                for u in 0..nc {
+                    let col = &bl[u * nc..(u + 1) * nc];
+                    z0[idx(u)] += dot(col, &ra);
+                    z1[idx(u)] += dot(col, &rb);
+                }
+            }
+        }
+    }
+}
+
+/// Preconditioned conjugate gradients on two right-hand sides at once (one operator
+/// application serves both), from `x`; returns the solution, the iterations and the true
+/// relative residual (the recurrence drifts from it over many iterations).
+fn conjugate_gradients(
+    apply: impl Fn([&[f64]; 2], [&mut [f64]; 2]),
+    precond: impl Fn([&[f64]; 2], [&mut [f64]; 2]),
+    b: &[Vec<f64>; 2],
+    mut x: [Vec<f64>; 2],
+    settings: &IterativeSettings,
+) -> ([Vec<f64>; 2], usize, f64) {
+    let n = b[0].len();
+    let mut r = [vec![0.0; n], vec![0.0; n]];
+    {
+        let [r0, r1] = &mut r;
+        apply([&x[0], &x[1]], [r0, r1]);
+    }
+    for k in 0..2 {
+        r[k].iter_mut().zip(&b[k]).for_each(|(r, b)| *r = b - *r);
+    }
+    let bnorm = [dot(&b[0], &b[0]).sqrt(), dot(&b[1], &b[1]).sqrt()];
+    let rel = |r: &[Vec<f64>; 2], k: usize| {
+        if bnorm[k] > 0.0 {
+            dot(&r[k], &r[k]).sqrt() / bnorm[k]
+        } else {
+            0.0
+        }
+    };
+    let mut z = [vec![0.0; n], vec![0.0; n]];
+    {
+        let [z0, z1] = &mut z;
+        precond([&r[0], &r[1]], [z0, z1]);
+    }
+    let mut d = z.clone();
+    let mut rz = [dot(&r[0], &z[0]), dot(&r[1], &z[1])];
+    let mut q = [vec![0.0; n], vec![0.0; n]];
+    let mut done = [rel(&r, 0) <= settings.tol, rel(&r, 1) <= settings.tol];
+    let mut it = 0;
+    while !(done[0] && done[1]) && it < settings.max_iter {
+        it += 1;
+        {
+            let [q0, q1] = &mut q;
+            apply([&d[0], &d[1]], [q0, q1]);
+        }
+        for k in 0..2 {
+            if done[k] {
+                continue;
+            }
+            let dq = dot(&d[k], &q[k]);
+            if dq.is_nan() || dq <= 0.0 {
+                done[k] = true;
+                continue;
+            }
+            let a = rz[k] / dq;
+            x[k].iter_mut().zip(&d[k]).for_each(|(x, d)| *x += a * d);
+            r[k].iter_mut().zip(&q[k]).for_each(|(r, q)| *r -= a * q);
+        }
+        {
+            let [z0, z1] = &mut z;
+            precond([&r[0], &r[1]], [z0, z1]);
+        }
+        for k in 0..2 {
+            if done[k] {
+                continue;
+            }
+            if rel(&r, k) <= settings.tol {
+                done[k] = true;
+                continue;
+            }
+            let rz_new = dot(&r[k], &z[k]);
+            let beta = rz_new / rz[k];
+            rz[k] = rz_new;
+            d[k].iter_mut()
+                .zip(&z[k])
+                .for_each(|(d, z)| *d = z + beta * *d);
+        }
+    }
+    // The true residual (the recurrence drifts from it over many iterations).
+    {
+        let [q0, q1] = &mut q;
+        apply([&x[0], &x[1]], [q0, q1]);
+    }
+    for k in 0..2 {
+        r[k].iter_mut()
+            .zip(&b[k])
+            .zip(&q[k])
+            .for_each(|((r, b), q)| *r = b - q);
+    }
+    let residual = rel(&r, 0).max(rel(&r, 1));
+    (x, it, residual)
 }
