@@ -463,12 +463,39 @@ pub fn check(
     }
 }
 
+/// Per band the RMSE over the flat guess's, and the all-points ratio (a NaN band: no
+/// relief there, e.g. the level plane).
+fn band_ratios(name: &str, e: &BandErrors) -> String {
+    let ratios: Vec<String> = e
+        .bands()
+        .iter()
+        .zip(&e.flat_band)
+        .map(|(&(rmse, _, _, n), &flat_ss)| {
+            let flat = (flat_ss / n.max(1) as f64).sqrt();
+            format!("{:.2}", rmse / flat)
+        })
+        .collect();
+    let (all, flat) = e.overall();
+    format!(
+        "ratio {name}: bands {} | all {:.3}",
+        ratios.join(" "),
+        all / flat
+    )
+}
+
 /// Analysis (run by hand): per bed and band, quantiles of |error|/σ, and the error's
 /// regression on the point's departure from its ping's nadir depth.
 #[test]
 #[ignore]
 fn terrain_diag() {
-    let cfg = ReconConfig::default();
+    // `DIAG_CFG` overrides recon keys for the analysis, as TOML with `,` for new lines
+    // (e.g. `albedo_highpass=0.0,smooth_samples=1`).
+    let cfg: ReconConfig = toml::from_str(
+        &std::env::var("DIAG_CFG")
+            .unwrap_or_default()
+            .replace(',', "\n"),
+    )
+    .expect("DIAG_CFG: recon keys as TOML");
     let quiet = std::env::var("DIAG_QUIET").is_ok();
     let names: Vec<String> = std::env::var("DIAG_BEDS")
         .map(|v| v.split(',').map(str::to_string).collect())
@@ -484,6 +511,7 @@ fn terrain_diag() {
     for (name, pooled, per) in &res {
         slopes.push((name.as_str(), Vec::new()));
         eprintln!("{}", row(name, pooled));
+        eprintln!("{}", band_ratios(name, pooled));
         for (k, e) in per.iter().enumerate() {
             eprintln!("{}", row(&format!("  seed {}", k + 1), e));
         }
