@@ -18,6 +18,31 @@
 /// Correlation length of the regional slope along a profile, m.
 pub const REGIONAL_LENGTH: f64 = 15.0;
 
+/// Longest correlation length of the regional slope, m (a plane seen for a long time). Not
+/// longer: at 1000 m the simulator's ridge (its flank holds its tilt along the track but is
+/// no plane across it) went from 0.43 to 0.46 m RMSE within 10 m of the track, over its bound.
+pub const MAX_REGIONAL_LENGTH: f64 = 300.0;
+
+/// Correlation length of the regional slope along a profile given how far the cross-track
+/// tilt is determined (`determined` in 0–1, [`super::relief::ReliefStats::tilt_determined`]):
+/// [`REGIONAL_LENGTH`] / (1 − determined), at most [`MAX_REGIONAL_LENGTH`].
+///
+/// Why: a plane tilted across the track is seen with the same `cos θ = d⊥/r` on both sides
+/// (the same perpendicular distance), so the learned pattern takes the tilt's shading as
+/// flat and the shading slopes read the bed flatter than it is; a regional slope correlated
+/// over 15 m then lets them pull the slope the DVL footprints measured back toward flat
+/// (plane-25: the down-slope side 2–7 m too shallow at 10–30 m, the up-slope side 2–5 m too
+/// deep). Where the tilt has held along the track the regional slope stays rigid across the
+/// swath and the shading slopes are explained as local relief about it.
+pub fn regional_length(determined: f64) -> f64 {
+    let keep = (1.0 - determined).max(REGIONAL_LENGTH / MAX_REGIONAL_LENGTH);
+    if keep.is_finite() {
+        REGIONAL_LENGTH / keep
+    } else {
+        REGIONAL_LENGTH
+    }
+}
+
 /// Prior of bed relief, from [`super::relief::ReliefStats`].
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct ReliefPrior {
@@ -147,8 +172,17 @@ pub struct Smoother {
 
 impl Smoother {
     /// Smooth `obs`; `out[k]` = (depth relative to the nadir anchor, its variance) at
-    /// `obs[k].u`. `z0_var`: variance of the nadir anchor itself.
-    pub fn run(&mut self, obs: &[Obs], prior: ReliefPrior, z0_var: f64, out: &mut Vec<(f64, f64)>) {
+    /// `obs[k].u`. `z0_var`: variance of the nadir anchor itself; `regional_length`: how far
+    /// the regional slope is correlated along the profile, m ([`REGIONAL_LENGTH`], longer
+    /// where the track has shown a plane, see [`regional_length`]).
+    pub fn run(
+        &mut self,
+        obs: &[Obs],
+        prior: ReliefPrior,
+        z0_var: f64,
+        regional_length: f64,
+        out: &mut Vec<(f64, f64)>,
+    ) {
         out.clear();
         let n = obs.len();
         if n == 0 {
@@ -162,7 +196,7 @@ impl Smoother {
         let sv = prior.slope_var.max(1e-8);
         let l = prior.length.max(0.05);
         let gv = prior.regional_var.max(0.0);
-        let lg = REGIONAL_LENGTH;
+        let lg = regional_length.max(0.05);
         let mut x: V3 = [0.0; 3];
         let mut p: S3 = [z0_var, 0.0, 0.0, sv, 0.0, gv];
         let mut u_prev = 0.0f64;
@@ -280,7 +314,7 @@ mod tests {
             .collect();
         let mut s = Smoother::default();
         let mut out = Vec::new();
-        s.run(&obs, prior(), 1e-4, &mut out);
+        s.run(&obs, prior(), 1e-4, REGIONAL_LENGTH, &mut out);
         for (o, (z, v)) in obs.iter().zip(&out) {
             assert!((z - 0.1 * o.u).abs() < 0.02, "{} {z}", o.u);
             assert!(*v > 0.0 && *v < 0.05);
@@ -290,7 +324,7 @@ mod tests {
         obs2.iter_mut().for_each(|o| o.slope_var = 1e-2);
         obs2[19].z = 0.8;
         obs2[19].z_var = 1e-4;
-        s.run(&obs2, prior(), 1e-4, &mut out);
+        s.run(&obs2, prior(), 1e-4, REGIONAL_LENGTH, &mut out);
         assert!((out[19].0 - 0.8).abs() < 0.02, "{:?}", out[19]);
     }
 
@@ -307,7 +341,7 @@ mod tests {
             .collect();
         let mut s = Smoother::default();
         let mut out = Vec::new();
-        s.run(&obs, prior(), 1e-4, &mut out);
+        s.run(&obs, prior(), 1e-4, REGIONAL_LENGTH, &mut out);
         assert!((out[19].0 - 0.5).abs() < 0.01);
         // Beyond the anchor the mean follows the regional slope it implies, the variance grows.
         assert!(out[99].0 > 0.5 && out[99].0 < 2.6, "{:?}", out[99]);
@@ -333,7 +367,7 @@ mod tests {
             .collect();
         let mut s = Smoother::default();
         let mut out = Vec::new();
-        s.run(&obs, prior(), 1e-4, &mut out);
+        s.run(&obs, prior(), 1e-4, REGIONAL_LENGTH, &mut out);
         assert!(out.iter().all(|(z, _)| z.abs() < 0.05), "{:?}", out[49]);
     }
 }

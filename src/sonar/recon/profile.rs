@@ -47,10 +47,12 @@ impl Reconstructor {
             }
             _ => None,
         };
-        self.relief.push(g.sx, g.sy, g.sz + g.v0 * g.cos_p, cross);
+        self.relief
+            .push(g.sx, g.sy, g.sz + g.v0 * g.cos_p, cross, g.stbd);
         self.dvl_seen |= !anchors.is_empty();
         let prior = self.relief_prior();
         self.cur_prior = prior;
+        let regional_length = fuse::regional_length(self.relief.tilt_determined(g.stbd));
         // Between the DVL footprints the bed is not a straight line: the nadir depth
         // interpolated there is off by the relief the prior expects between them.
         var0 += bridge_var(prior, g.nadir_between.0, g.nadir_between.1);
@@ -197,7 +199,8 @@ impl Reconstructor {
                     }
                 }
             }
-            self.smoother.run(&self.obs, prior, var0, &mut self.fused);
+            self.smoother
+                .run(&self.obs, prior, var0, regional_length, &mut self.fused);
             // Not iterated: placing the samples on the fused profile and re-reading their
             // slopes at the depression seen there (as tried on the way to issue 12) helps
             // steep planes but is a positive feedback on relief (a point too high looks more

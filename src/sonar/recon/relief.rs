@@ -22,6 +22,10 @@ pub struct ReliefStats {
     short: (f64, f64),
     long: (f64, f64),
     cross: (f64, f64, f64),
+    /// Forgetting sums of the cross-track tilt as a map vector (slope × the starboard unit
+    /// vector, the same on lines flown either way): (Σw, Σw·east, Σw·north, Σw·residual²), the
+    /// residual being a ping's tilt less the mean before it.
+    tilt: (f64, f64, f64, f64),
     keep: f64,
     length: f64,
     min_slope_var: f64,
@@ -37,6 +41,7 @@ impl ReliefStats {
             short: (0.0, 0.0),
             long: (0.0, 0.0),
             cross: (0.0, 0.0, 0.0),
+            tilt: (0.0, 0.0, 0.0, 0.0),
             keep: 1.0 - 1.0 / memory.max(1.0),
             length: length.max(0.05),
             min_slope_var: min_slope_deg.to_radians().tan().powi(2),
@@ -44,8 +49,16 @@ impl ReliefStats {
     }
 
     /// One ping's nadir `(x, y, depth)` and, when the DVL saw both sides, the cross-track
-    /// slope between its footprints and their baseline (m).
-    pub fn push(&mut self, x: f64, y: f64, depth: f64, cross: Option<(f64, f64)>) {
+    /// slope between its footprints and their baseline (m); `stbd`: the starboard unit
+    /// vector (east, north).
+    pub fn push(
+        &mut self,
+        x: f64,
+        y: f64,
+        depth: f64,
+        cross: Option<(f64, f64)>,
+        stbd: (f64, f64),
+    ) {
         if !(x.is_finite() && y.is_finite() && depth.is_finite()) {
             return;
         }
@@ -80,6 +93,14 @@ impl ReliefStats {
             c.0 = c.0 * self.keep + 1.0;
             c.1 = c.1 * self.keep + s * s;
             c.2 = c.2 * self.keep + base;
+            let t = &mut self.tilt;
+            if t.0 > 0.0 {
+                let mean = (t.1 * stbd.0 + t.2 * stbd.1) / t.0;
+                t.3 = t.3 * self.keep + (s - mean).powi(2);
+            }
+            t.0 = t.0 * self.keep + 1.0;
+            t.1 = t.1 * self.keep + s * stbd.0;
+            t.2 = t.2 * self.keep + s * stbd.1;
         }
         self.track.push_back((x, y, depth));
         while let Some(&(px, py, _)) = self.track.front() {
@@ -111,6 +132,27 @@ impl ReliefStats {
         let local = (short - along).max(self.min_slope_var);
         let (ms, base) = (self.cross.1 / self.cross.0, self.cross.2 / self.cross.0);
         (ms - (2.0 * l / base).min(0.9) * local).max(0.0)
+    }
+
+    /// How far the cross-track tilt at a ping heading with starboard unit vector `stbd` is
+    /// determined, 0–1: `(t² / (t² + spread²))^16`, `t` the mean tilt of recent pings there
+    /// and `spread` their tilts' about it. Near 1 on a plane (plane-5 already: the DVL
+    /// noise is small against its tilt); the power takes it to ~0 where the DVL's cross slope is
+    /// partly local relief even if it leans one way (channels: at the plain ratio the
+    /// fusion's rigid regional slope made them 0.85 → 0.90× the flat guess, at 16 0.86, at 64
+    /// plane-10 begins to lose). 0 until enough pings with both footprints have been seen.
+    pub fn tilt_determined(&self, stbd: (f64, f64)) -> f64 {
+        let t = &self.tilt;
+        if t.0 < 10.0 {
+            return 0.0;
+        }
+        let mean = (t.1 * stbd.0 + t.2 * stbd.1) / t.0;
+        let m2 = mean * mean;
+        if m2 > 0.0 {
+            (m2 / (m2 + t.3 / t.0)).powi(16)
+        } else {
+            0.0
+        }
     }
 
     /// The prior now; `fallback` until enough of the track has been seen.
@@ -161,7 +203,7 @@ mod tests {
         assert_eq!(s.prior(fallback()), fallback());
         for k in 0..400 {
             let y = k as f64 * 0.15;
-            s.push(0.0, y, 10.0 + 0.2 * y, None);
+            s.push(0.0, y, 10.0 + 0.2 * y, None, (1.0, 0.0));
         }
         let p = s.prior(fallback());
         assert!((p.regional_var - 0.04).abs() < 0.004, "{p:?}");
@@ -175,6 +217,7 @@ mod tests {
                 y,
                 10.0 + 0.5 * (y * std::f64::consts::TAU / 3.0).sin(),
                 None,
+                (1.0, 0.0),
             );
         }
         let p = s.prior(fallback());
@@ -191,8 +234,8 @@ mod tests {
         );
         for k in 0..400 {
             let y = k as f64 * 0.15;
-            s.push(0.0, y, 10.0, Some((0.2, 9.2)));
-            t.push(0.0, y, 10.0, None);
+            s.push(0.0, y, 10.0, Some((0.2, 9.2)), (1.0, 0.0));
+            t.push(0.0, y, 10.0, None, (1.0, 0.0));
         }
         assert!(
             (s.cross_regional_var() - 0.04).abs() < 0.004,
@@ -204,8 +247,38 @@ mod tests {
         let mut a = ReliefStats::new(2.0, 1.0, 500.0);
         for k in 0..400 {
             let y = k as f64 * 0.15;
-            a.push(0.0, y, 10.0 + 0.2 * y, Some((0.0, 9.2)));
+            a.push(0.0, y, 10.0 + 0.2 * y, Some((0.0, 9.2)), (1.0, 0.0));
         }
         assert!(a.cross_regional_var() < 1e-6, "{}", a.cross_regional_var());
+    }
+
+    #[test]
+    fn a_tilt_held_on_lines_flown_either_way_is_determined_and_relief_is_not() {
+        let mut plane = ReliefStats::new(2.0, 1.0, 500.0);
+        let mut rough = ReliefStats::new(2.0, 1.0, 500.0);
+        for k in 0..400 {
+            let y = k as f64 * 0.15;
+            // Line 2 flown back: starboard and the tilt seen toward it both flip.
+            let dir = if k < 200 { 1.0 } else { -1.0 };
+            let tilt = 0.18 + 0.005 * (k as f64 * 0.7).sin();
+            plane.push(0.0, y, 10.0, Some((dir * tilt, 5.8)), (dir, 0.0));
+            let local = 0.25 * (k as f64 * 1.3).sin();
+            rough.push(0.0, y, 10.0, Some((0.05 + local, 5.8)), (1.0, 0.0));
+        }
+        assert!(plane.tilt_determined((1.0, 0.0)) > 0.9);
+        assert!(plane.tilt_determined((-1.0, 0.0)) > 0.9);
+        assert!(rough.tilt_determined((1.0, 0.0)) < 0.01);
+        assert_eq!(
+            ReliefStats::new(2.0, 1.0, 500.0).tilt_determined((1.0, 0.0)),
+            0.0
+        );
+        assert_eq!(
+            super::super::fuse::regional_length(0.0),
+            super::super::fuse::REGIONAL_LENGTH
+        );
+        assert_eq!(
+            super::super::fuse::regional_length(1.0),
+            super::super::fuse::MAX_REGIONAL_LENGTH
+        );
     }
 }
