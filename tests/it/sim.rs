@@ -277,8 +277,10 @@ fn recon_of_a_recorded_dive_over_a_rough_bed_stays_near_the_truth() {
             bathyplan::lakebed::Lakebed::built_in("ridge").unwrap(),
             "ridge",
             "[40,5],\"end\":[40,45]",
+            // Measured 0.43 / 0.45 / 0.60 m (recon7b's rigid regional slope where the DVL tilt
+            // holds: was 0.28 / 0.49 / 0.73, the near track a little worse, the far better).
             [0.45, 1.15, 1.4],
-            // 1.00 measured (recon4; was 0.96).
+            // 0.99 measured (recon7b; 1.00 recon4, was 0.96).
             0.97,
         ),
         (

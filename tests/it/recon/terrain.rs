@@ -394,26 +394,31 @@ fn terrain_report() {
 /// into 90–98 % in most bands (moderate 95–98 %, rugged 92–95 %, channels 90–96 %, terraces
 /// 96–100 %, mixed 97–99 %); planes and fractal-gentle stay at ~100 %, their σ is the gain
 /// and tilt spreads.
+/// `recon7b`: the fusion's regional slope stays correlated across the swath (up to 300 m
+/// instead of 15 m) as far as the DVL's cross-track tilt has held along the track, so the
+/// shading slopes (which read a tilt as flat: both sides see the same `cos θ = d⊥/r`) no longer
+/// pull the measured tilt back to flat: planes' bias within 0.2 m up to 15°; rough beds as
+/// before (channels 0.85 → 0.86).
 pub const BOUNDS: [(&str, f64, f64, f64, f64); 11] = [
     // 0.12 m absolute (checked < 0.2 below) / bias 0.01 / 100 %.
     ("plane-0", f64::INFINITY, 0.2, 0.9, 1.0),
-    // 0.18 (0.17-0.19; was 0.22) / 0.17 (was 0.12: the map anchors pull the far range a
-    // little shallow) / 100 %.
-    ("plane-5", 0.25, 0.2, 0.9, 1.0),
-    // 0.27 (0.27-0.28; was 0.32) / 0.25 (was 0.18, 15-20 m too shallow) / 100 %.
-    ("plane-10", 0.32, 0.3, 0.95, 1.0),
-    // 0.33 (0.32-0.34; was 0.36) / 0.34 (was 0.43; not met) / 99 %.
-    ("plane-15", 0.38, 0.4, 0.95, 1.0),
-    // 0.50 / 0.91 (not met; unchanged: its up-slope side's gain is undetermined and the map
-    // anchors there lie level with the sonar, not used) / 100 % in every band.
-    ("plane-25", 0.6, 1.1, 0.95, 1.0),
+    // 0.14 (0.13-0.15; recon6 0.18) / 0.12 (was 0.17) / 100 %.
+    ("plane-5", 0.18, 0.16, 0.9, 1.0),
+    // 0.21 (0.21-0.22; recon6 0.27) / 0.13 (was 0.25) / 99-100 %.
+    ("plane-10", 0.25, 0.18, 0.95, 1.0),
+    // 0.25 (0.25; recon6 0.33) / 0.19 at 20-30 m (was 0.35 at 15-20 m) / 99 %.
+    ("plane-15", 0.3, 0.25, 0.95, 1.0),
+    // 0.48 (0.47-0.50; recon6 0.50) / 0.66 at 20-30 m (not met; was 0.91 at 15-20 m: both
+    // sides still read the 25° tilt flatter than it is, the depression clamp and the 10°
+    // Wiener shrink) / 100 % in every band.
+    ("plane-25", 0.55, 0.8, 0.95, 1.0),
     // 1.21 (1.10-1.28; was 1.51) / 0.02 / 100 %: 0.18 m against a flat guess of 0.15 m.
     ("fractal-gentle", 1.3, 0.2, 0.9, 1.0),
     // 0.81 (0.71-0.86; was 1.04) / 0.05 / 97 %.
     ("fractal-moderate", 0.88, 0.2, 0.94, 1.0),
     // 0.71 (0.63-0.78; was 1.01) / 0.12 / 94 % (was 87 %).
     ("fractal-rugged", 0.78, 0.2, 0.9, 1.0),
-    // 0.85 (0.61-1.16; was 1.08) / 0.30 (was 0.50) / 91 %.
+    // 0.86 (0.61-1.16; recon6 0.85, was 1.08) / 0.31 (was 0.50) / 90 %.
     ("channels", 0.92, 0.4, 0.88, 1.0),
     // 0.74 (0.69-0.77; was 0.93) / 0.01 / 98 %.
     ("terraces", 0.8, 0.2, 0.9, 1.0),
