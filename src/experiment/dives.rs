@@ -16,7 +16,7 @@ use super::flight::{plan_config, step_err, to_dives, Flight};
 use super::metrics::{AblationRun, Metrics, Run};
 use super::model::{describe, Model};
 use super::world::World;
-use super::{DepthSource, ExperimentError, ExperimentOutput, ExperimentSettings, FinalRun, Site};
+use super::{DepthSource, ExperimentError, ExperimentOutput, ExperimentSettings, Site};
 
 /// `n` dives of `length` along the area's long axis, centred along it, evenly spaced
 /// across it (line `k` at `(k + ½)/n` of the width), alternating direction.
@@ -58,7 +58,7 @@ pub fn run(
         .iter()
         .find(|d| !area.allows(&Transect::from_dive(d)))
     {
-        return Err(ExperimentError::ExperimentSettings(format!(
+        return Err(ExperimentError::Settings(format!(
             "an initial dive ({:.1},{:.1})→({:.1},{:.1}) of length {} m does not fit in the area: shorten the dive length",
             d.start[0], d.start[1], d.end[0], d.end[1], settings.dive_length
         )));
@@ -117,24 +117,17 @@ pub fn run(
 
             let push =
                 |out: &mut ExperimentOutput, name: &str, f: Flight, variant: Option<String>| {
-                    let run = Run {
-                        seed,
-                        strategy: name.to_string(),
-                        depth_source: source,
-                        dives: f.series,
-                    };
                     match variant {
-                        Some(v) => out.metrics.ablations.push(AblationRun { variant: v, run }),
-                        None => {
-                            out.metrics.runs.push(run);
-                            out.finals.push(FinalRun {
+                        Some(v) => out.metrics.ablations.push(AblationRun {
+                            variant: v,
+                            run: Run {
                                 seed,
                                 strategy: name.to_string(),
                                 depth_source: source,
-                                flown: f.flown,
-                                map: f.map.map().clone(),
-                            });
-                        }
+                                dives: f.series,
+                            },
+                        }),
+                        None => out.push_run(seed, name.to_string(), source, f),
                     }
                 };
 

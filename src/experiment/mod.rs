@@ -229,7 +229,7 @@ impl Site {
 pub enum ExperimentError {
     /// The experiment settings are invalid.
     #[error("experiment settings: {0}")]
-    ExperimentSettings(String),
+    Settings(String),
     /// The configuration is invalid for the experiment.
     #[error("config: {0}")]
     Config(String),
@@ -274,6 +274,32 @@ pub struct ExperimentOutput {
     pub notes: Vec<String>,
 }
 
+impl ExperimentOutput {
+    /// Record one finished run: its per-dive figures in the metrics and its final state for
+    /// the figures.
+    pub(crate) fn push_run(
+        &mut self,
+        seed: u64,
+        strategy: String,
+        depth_source: DepthSource,
+        f: flight::Flight,
+    ) {
+        self.finals.push(FinalRun {
+            seed,
+            strategy: strategy.clone(),
+            depth_source,
+            flown: f.flown,
+            map: f.map.map().clone(),
+        });
+        self.metrics.runs.push(Run {
+            seed,
+            strategy,
+            depth_source,
+            dives: f.series,
+        });
+    }
+}
+
 /// Run one experiment on one site.
 pub fn run(
     kind: Kind,
@@ -281,9 +307,7 @@ pub fn run(
     cfg: &Config,
     settings: &ExperimentSettings,
 ) -> Result<ExperimentOutput, ExperimentError> {
-    settings
-        .validate()
-        .map_err(ExperimentError::ExperimentSettings)?;
+    settings.validate().map_err(ExperimentError::Settings)?;
     cfg.validate().map_err(ExperimentError::Config)?;
     match kind {
         Kind::Dives => dives::run(site, cfg, settings),

@@ -18,10 +18,10 @@ use crate::plan::{evaluate, plan, Dive, PlanConfig, PlanFile, PlanRequest};
 use crate::policy::{Choice as PolicyChoice, Figures, PolicyConfig, PolicyKind};
 
 use super::flight::{plan_config, step_err, Flight};
-use super::metrics::{Metrics, Run};
+use super::metrics::Metrics;
 use super::model::{describe, Model};
 use super::world::World;
-use super::{DepthSource, ExperimentError, ExperimentOutput, ExperimentSettings, FinalRun, Site};
+use super::{DepthSource, ExperimentError, ExperimentOutput, ExperimentSettings, Site};
 
 /// The largest square centred in the site's grid, on whole cells.
 pub fn square(grid: &Grid) -> Grid {
@@ -241,19 +241,7 @@ pub fn run(
                 };
                 let (f, r) = fly_policy(policy, &base, &mut world, source, &truth, &choice)?;
                 replans.push(format!("{} {r}", policy.name()));
-                out.metrics.runs.push(Run {
-                    seed,
-                    strategy: policy.name(),
-                    depth_source: source,
-                    dives: f.series,
-                });
-                out.finals.push(FinalRun {
-                    seed,
-                    strategy: policy.name(),
-                    depth_source: source,
-                    flown: f.flown,
-                    map: f.map.map().clone(),
-                });
+                out.push_run(seed, policy.name(), source, f);
             }
             out.notes.push(format!(
                 "seed {seed}, {}: {}; re-plans made: {}",

@@ -1,6 +1,6 @@
 //! Mission upload as a pure state machine: events in ([`LinkInput`]), messages to send, a timer
 //! to arm and finally an [`Outcome`] out. No clock, no port: the I/O layer arms a real timer
-//! and feeds `LinkInput::Timer` when it fires; tests script the peer.
+//! and feeds `LinkInput::Tick` when it fires; tests script the peer.
 //!
 //! Upload (mission microservice): MISSION_COUNT → the vehicle requests any seq
 //! (MISSION_REQUEST_INT or legacy MISSION_REQUEST, duplicates and out of order allowed) →

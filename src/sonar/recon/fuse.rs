@@ -13,7 +13,8 @@
 //! (dz/du, an Ornstein–Uhlenbeck process of spread `σ_s` and correlation length `L`: `z` is
 //! then an integrated OU process) and a regional slope `g` (also OU, spread `σ_g`, but
 //! correlated over [`REGIONAL_LENGTH`]: a slope seen at the anchors is carried a few tens of
-//! metres, not to infinity — a ridge's flank is not a plane).
+//! metres, not to infinity — a ridge's flank is not a plane; up to [`MAX_REGIONAL_LENGTH`]
+//! where the DVL's cross-track tilt has held along the track, see [`regional_length`]).
 
 /// Correlation length of the regional slope along a profile, m.
 pub const REGIONAL_LENGTH: f64 = 15.0;
@@ -35,12 +36,10 @@ pub const MAX_REGIONAL_LENGTH: f64 = 300.0;
 /// deep). Where the tilt has held along the track the regional slope stays rigid across the
 /// swath and the shading slopes are explained as local relief about it.
 pub fn regional_length(determined: f64) -> f64 {
-    let keep = (1.0 - determined).max(REGIONAL_LENGTH / MAX_REGIONAL_LENGTH);
-    if keep.is_finite() {
-        REGIONAL_LENGTH / keep
-    } else {
-        REGIONAL_LENGTH
+    if !determined.is_finite() {
+        return REGIONAL_LENGTH;
     }
+    REGIONAL_LENGTH / (1.0 - determined).max(REGIONAL_LENGTH / MAX_REGIONAL_LENGTH)
 }
 
 /// Prior of bed relief, from [`super::relief::ReliefStats`].

@@ -165,39 +165,8 @@ impl Reconstructor {
             let n_anchors = self.place_anchors(anchors, side, z0);
             self.stats.anchors_used += n_anchors;
             if remember && !self.mapped.is_empty() {
-                // Beyond the reach, where an earlier pass mapped the bed well: an anchor
-                // (once per cell crossed), with the relief inside a cell and both passes'
-                // position error on top of the mapped variance.
-                let slope2 = prior.slope_var + prior.regional_var;
-                let c = self.mapped.cell();
-                let extra = slope2 * (c * c / 6.0 + 2.0 * pos_var);
-                let mut last = None;
-                for (o, p) in self.obs.iter_mut().zip(&self.prof[si]) {
-                    if o.u <= reach || !o.z.is_nan() || !p.v.is_finite() {
-                        continue;
-                    }
-                    let (x, y) = g.place(s, o.u, p.v);
-                    let Some(key) = self.mapped.key(x, y) else {
-                        continue;
-                    };
-                    if last == Some(key) {
-                        continue;
-                    }
-                    last = Some(key);
-                    // A bed nearly level with the sonar (or above it) is not what a
-                    // sidescan looking down sees at that range (a steep up-slope beside an
-                    // earlier line: on plane-25 such anchors made the far range 3 m too
-                    // shallow): only beds at least 0.3 × this ping's nadir depth below it.
-                    if let Some((z, var)) = self
-                        .mapped
-                        .get(key, t)
-                        .filter(|(z, _)| *z - g.sz > MAPPED_MIN_BELOW * g.v0 * g.cos_p)
-                    {
-                        o.z = z - z0;
-                        o.z_var = var + extra;
-                        self.stats.mapped_anchors += 1;
-                    }
-                }
+                self.stats.mapped_anchors +=
+                    self.place_mapped_anchors(side, g, z0, prior, pos_var, t);
             }
             self.smoother
                 .run(&self.obs, prior, var0, regional_length, &mut self.fused);
@@ -264,6 +233,54 @@ impl Reconstructor {
             if k < self.obs.len() {
                 self.obs[k].z = a.depth - z0;
                 self.obs[k].z_var = a.std * a.std;
+                n += 1;
+            }
+        }
+        n
+    }
+
+    /// Beyond the swath memory's reach, where an earlier pass mapped the bed well: `side`'s
+    /// fusion observations get that depth as an anchor (once per cell crossed), with the
+    /// relief inside a cell and both passes' position error on top of the mapped variance;
+    /// returns how many were placed.
+    fn place_mapped_anchors(
+        &mut self,
+        side: Side,
+        g: &PingGeom,
+        z0: f64,
+        prior: fuse::ReliefPrior,
+        pos_var: f64,
+        t: f64,
+    ) -> u64 {
+        let (si, s) = (side as usize, side.sign());
+        let reach = self.cfg.swath_memory_reach;
+        let slope2 = prior.slope_var + prior.regional_var;
+        let c = self.mapped.cell();
+        let extra = slope2 * (c * c / 6.0 + 2.0 * pos_var);
+        let (mut last, mut n) = (None, 0);
+        for (o, p) in self.obs.iter_mut().zip(&self.prof[si]) {
+            if o.u <= reach || !o.z.is_nan() || !p.v.is_finite() {
+                continue;
+            }
+            let (x, y) = g.place(s, o.u, p.v);
+            let Some(key) = self.mapped.key(x, y) else {
+                continue;
+            };
+            if last == Some(key) {
+                continue;
+            }
+            last = Some(key);
+            // A bed nearly level with the sonar (or above it) is not what a sidescan looking
+            // down sees at that range (a steep up-slope beside an earlier line: on plane-25
+            // such anchors made the far range 3 m too shallow): only beds at least 0.3 × this
+            // ping's nadir depth below it.
+            if let Some((z, var)) = self
+                .mapped
+                .get(key, t)
+                .filter(|(z, _)| *z - g.sz > MAPPED_MIN_BELOW * g.v0 * g.cos_p)
+            {
+                o.z = z - z0;
+                o.z_var = var + extra;
                 n += 1;
             }
         }
