@@ -1080,4 +1080,37 @@ mod tests {
             assert!((pr / pf - 1.0).abs() < 0.1, "plain ridge {pr} vs flat {pf}");
         }
     }
+
+    #[test]
+    fn a_nadir_track_over_a_plane_with_tiny_noise_still_maps() {
+        // Learned from a DVL nadir track alone over a 25° plane (two lines 25 m apart): σn
+        // 1 cm against σf 16 m and ℓ 435 m along the lines. The inducing grid's posterior
+        // is then PSD only up to its truncated node sums and the plain factorisation failed
+        // (`NotPositiveDefinite`); the map must still come out, close to the bed on the lines.
+        let grid = Grid::new(0.0, 0.0, 110.0, 90.0, 1.0).unwrap();
+        let h = Hyper::new(15.67, 0.0104, vec![435.4, 3.15]);
+        let depth = |_x: f64, y: f64| 3.0 + (y - 20.0) * 25f64.to_radians().tan();
+        let pts: Vec<DepthPoint> = [32.5, 57.5]
+            .iter()
+            .flat_map(|&y| {
+                (0..466).map(move |k| {
+                    let x = 20.0 + 0.15 * k as f64;
+                    DepthPoint::new(x, y, depth(x, y))
+                })
+            })
+            .collect();
+        let mut m = DepthMap::new(grid, h, &MapConfig::default()).unwrap();
+        m.insert(&pts);
+        m.refresh().expect("the map refreshes");
+        for p in pts.iter().step_by(50) {
+            let z = m.depth_at(p.x, p.y);
+            assert!(
+                (z - p.depth).abs() < 0.2,
+                "({}, {}): {z} vs {}",
+                p.x,
+                p.y,
+                p.depth
+            );
+        }
+    }
 }
