@@ -20,6 +20,7 @@ use crate::common::{data, need_data, run};
 
 mod fingerprint;
 mod terrain;
+mod terrain_map;
 
 /// `bathyplan recon --sonar SONAR --out OUT` plus `extra` arguments.
 fn recon(sonar: &Path, out: &Path, extra: &[&str]) -> Output {

@@ -40,6 +40,10 @@ pub struct BandErrors {
     /// Every scored point: (distance from the vehicle, error, σ, depth − the ping's nadir
     /// depth, side: +1 starboard), for analysis.
     pub samples: Vec<[f64; 5]>,
+    /// The run's points and the vehicle's nadir track (the DVL altitude below each ping), for
+    /// the map-level comparison; not pooled by `add`.
+    pub points: Vec<DepthPoint>,
+    pub track: Vec<DepthPoint>,
 }
 
 impl BandErrors {
@@ -265,6 +269,20 @@ pub fn run(bed: &Lakebed, seed: u64, flight: Flight, cfg: &ReconConfig) -> BandE
             e.samples.push([dist, err, sigma, p.depth - nadir, side]);
         }
     }
+    e.track = at
+        .iter()
+        .filter(|(_, v)| v.3.is_finite())
+        .map(|(&t, &(x, y, _, nadir))| DepthPoint {
+            x,
+            y,
+            depth: nadir,
+            noise_var: None,
+            t: Some(t as f64 * 1e-6),
+        })
+        .collect();
+    e.track
+        .sort_by(|a, b| a.t.unwrap().total_cmp(&b.t.unwrap()));
+    e.points = pts;
     e
 }
 

@@ -1,0 +1,186 @@
+//! Issue 12's headline measure: the Gaussian-process map the reconstruction's points make,
+//! against the true bed, beside what a user would have without the sidescan. Per bed, the
+//! same map pipeline (plain hyperparameters learned from the points, `DepthMap` with the
+//! default config, 1 m cells) fed with
+//! - the reconstruction's points (each with its own `noise_var`),
+//! - the vehicle's nadir track only (the DVL altitude below each ping: no sidescan at all),
+//! - the true depths at the reconstruction's points (what a perfect depth source would give),
+//!
+//! scored on the cells the swath covers (a cell holding at least one point), beside the
+//! best flat guess (the true mean depth there).
+
+use super::terrain::{self as t, Flight};
+use bathyplan::gp::learn::{learn, LearnOptions};
+use bathyplan::gp::{DepthMap, MapConfig, TrainingSet};
+use bathyplan::grid::Grid;
+use bathyplan::lakebed::Lakebed;
+use bathyplan::points::DepthPoint;
+use bathyplan::sonar::ReconConfig;
+
+/// RMSE (m) against the bed and the share within 2σ of the map's latent variance, on `cells`.
+pub struct MapScore {
+    pub rmse: f64,
+    pub in2: f64,
+}
+
+/// Map `points` on `grid` as `bathyplan map` does, score it on `cells` (indices into `grid`).
+pub fn map_score(points: &[DepthPoint], grid: Grid, cells: &[usize], bed: &Lakebed) -> MapScore {
+    let mc = MapConfig::default();
+    let data = TrainingSet::from_points(points);
+    let hyper = learn(&data, &LearnOptions::plain(&mc, 1)).expect("hyperparameters");
+    let mut m = DepthMap::new(grid, hyper, &mc).expect("map");
+    m.insert(points);
+    m.refresh().expect("refresh");
+    let map = m.map();
+    let (mut ss, mut inside) = (0.0, 0usize);
+    for &k in cells {
+        let (x, y) = grid.centre_of(k);
+        let truth = bed.depth(x, y).expect("covered cells lie on the bed");
+        let e = map.depth[k] - truth;
+        ss += e * e;
+        inside += (e.abs() <= 2.0 * map.variance[k].max(0.0).sqrt()) as usize;
+    }
+    let n = cells.len().max(1) as f64;
+    MapScore {
+        rmse: (ss / n).sqrt(),
+        in2: inside as f64 / n,
+    }
+}
+
+/// One bed and seed flown and mapped three ways.
+pub struct Row {
+    pub recon: MapScore,
+    pub track: MapScore,
+    pub truth: MapScore,
+    /// RMSE of the best flat guess (the true mean depth over the covered cells), m.
+    pub flat: f64,
+}
+
+pub fn compare(bed: &Lakebed, seed: u64, cfg: &ReconConfig) -> Row {
+    let e = t::run(bed, seed, Flight::default(), cfg);
+    let pts: Vec<DepthPoint> = e
+        .points
+        .iter()
+        .filter(|p| bed.depth(p.x, p.y).is_some())
+        .copied()
+        .collect();
+    let (mut x0, mut y0, mut x1, mut y1) = (f64::MAX, f64::MAX, f64::MIN, f64::MIN);
+    for p in &pts {
+        (x0, y0, x1, y1) = (x0.min(p.x), y0.min(p.y), x1.max(p.x), y1.max(p.y));
+    }
+    let grid = Grid::new(
+        x0.floor(),
+        y0.floor(),
+        x1.floor() + 1.0,
+        y1.floor() + 1.0,
+        1.0,
+    )
+    .expect("the points' bounding grid");
+    let mut covered = vec![false; grid.len()];
+    for p in &pts {
+        if let Some((i, j)) = grid.cell_of(p.x, p.y) {
+            covered[grid.index(i, j)] = true;
+        }
+    }
+    let cells: Vec<usize> = (0..grid.len())
+        .filter(|&k| {
+            let (x, y) = grid.centre_of(k);
+            covered[k] && bed.depth(x, y).is_some()
+        })
+        .collect();
+    let depths: Vec<f64> = cells
+        .iter()
+        .map(|&k| {
+            let (x, y) = grid.centre_of(k);
+            bed.depth(x, y).unwrap()
+        })
+        .collect();
+    let mean = depths.iter().sum::<f64>() / depths.len().max(1) as f64;
+    let flat = (depths.iter().map(|d| (d - mean).powi(2)).sum::<f64>()
+        / depths.len().max(1) as f64)
+        .sqrt();
+    let truth: Vec<DepthPoint> = pts
+        .iter()
+        .map(|p| DepthPoint {
+            depth: bed.depth(p.x, p.y).unwrap(),
+            noise_var: None,
+            ..*p
+        })
+        .collect();
+    Row {
+        recon: map_score(&pts, grid, &cells, bed),
+        track: map_score(&e.track, grid, &cells, bed),
+        truth: map_score(&truth, grid, &cells, bed),
+        flat,
+    }
+}
+
+/// Map RMSE / flat-guess RMSE and map RMSE / track-only map RMSE the sidescan must beat on
+/// the classes where it adds most, from seeds 1-3 (recon/flat 0.69-0.76 rugged, 0.21-0.30
+/// terraces, 0.42-0.52 mixed; recon/track 0.73-0.80, 0.24-0.37, 0.45-0.55), with room for
+/// another seed.
+const MAP_BOUNDS: [(&str, f64, f64); 3] = [
+    ("fractal-rugged", 0.85, 0.9),
+    ("terraces", 0.4, 0.5),
+    ("mixed", 0.65, 0.7),
+];
+
+#[test]
+fn the_map_from_sidescan_beats_the_flat_guess_and_the_nadir_track_alone() {
+    // A seed the bounds were not read from.
+    let seed = 4;
+    let cfg = ReconConfig::default();
+    for (name, vs_flat, vs_track) in MAP_BOUNDS {
+        let bed = bathyplan::terrain::named(name, seed).unwrap();
+        let r = compare(&bed, seed, &cfg);
+        println!(
+            "{name}: map {:.2} m, flat {:.2} m, track only {:.2} m, true depths {:.2} m",
+            r.recon.rmse, r.flat, r.track.rmse, r.truth.rmse
+        );
+        assert!(
+            r.recon.rmse <= vs_flat * r.flat,
+            "{name}: {:.2} vs flat {:.2}",
+            r.recon.rmse,
+            r.flat
+        );
+        assert!(
+            r.recon.rmse <= vs_track * r.track.rmse,
+            "{name}: {:.2} vs track {:.2}",
+            r.recon.rmse,
+            r.track.rmse
+        );
+        // The true depths at the same points map the bed almost exactly: what is left is the
+        // depth source's.
+        assert!(
+            r.truth.rmse < 0.15 * r.flat,
+            "{name}: true-depth map {:.2}",
+            r.truth.rmse
+        );
+    }
+}
+
+/// The whole table (`--ignored`): every class, seeds 1-3.
+#[test]
+#[ignore]
+fn terrain_map_report() {
+    let cfg = ReconConfig::default();
+    println!("bed               map RMSE (m) / in 2σ: recon points | nadir track only | true depths | flat guess");
+    for name in bathyplan::terrain::NAMES {
+        for seed in [1u64, 2, 3] {
+            let bed = bathyplan::terrain::named(name, seed).unwrap();
+            let t0 = std::time::Instant::now();
+            let r = compare(&bed, seed, &cfg);
+            println!(
+                "{name:<14} s{seed} {:5.2}/{:3.0}% | {:5.2}/{:3.0}% | {:5.2}/{:3.0}% | {:5.2}   ({:.1} s)",
+                r.recon.rmse,
+                100.0 * r.recon.in2,
+                r.track.rmse,
+                100.0 * r.track.in2,
+                r.truth.rmse,
+                100.0 * r.truth.in2,
+                r.flat,
+                t0.elapsed().as_secs_f64()
+            );
+        }
+    }
+}
