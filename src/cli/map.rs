@@ -4,12 +4,12 @@
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
-use anyhow::{anyhow, bail, Context};
+use anyhow::{anyhow, bail};
 
 use crate::config::Config;
+use crate::gp::build::{build_map, BuiltMap, MapRequest};
 use crate::gp::example::example_points;
-use crate::gp::learn::{learn, LearnOptions};
-use crate::gp::{DepthMap, ExactGp, Hyper, MapConfig, TrainingSet};
+use crate::gp::Hyper;
 use crate::grid::{AscGrid, Grid, GridMap};
 use crate::points::{read_points_csv, DepthPoint};
 
@@ -99,14 +99,13 @@ pub fn run(args: Args, cfg: &Config) -> anyhow::Result<()> {
         );
     }
 
-    let (map, hyper, bins) = if args.exact {
-        let (m, h) = exact_map(&points, grid, fixed, augmented, &mc, seed)?;
-        (m, h, None)
-    } else {
-        let (m, h) = local_map(&points, grid, fixed, augmented, &mc, seed)?;
-        let b = m.bins().len();
-        (m.map().clone(), h, Some(b))
+    let req = MapRequest {
+        fixed,
+        augmented,
+        exact: args.exact,
+        seed,
     };
+    let BuiltMap { map, hyper, bins } = build_map(&points, grid, &req, &mc)?;
     map.write_csv(&args.out)?;
     if let Some(prefix) = &args.asc {
         write_asc(&map, prefix)?;
@@ -156,109 +155,6 @@ fn bounding_grid(points: &[DepthPoint], res: f64) -> anyhow::Result<Grid> {
 
 /// Learn plain hyperparameters (and augmented ones when asked, with z̄ from `zbar_model`):
 /// the hyperparameters to map with, and the plain ones when those are augmented.
-fn learn_hyper(
-    points: &[DepthPoint],
-    mc: &MapConfig,
-    seed: u64,
-    augmented: bool,
-    zbar_model: impl FnOnce(&Hyper) -> anyhow::Result<Box<dyn Fn(f64, f64) -> f64>>,
-) -> anyhow::Result<(Hyper, Option<Hyper>)> {
-    let data = TrainingSet::from_points(points);
-    let plain = learn(&data, &LearnOptions::plain(mc, seed)).context("learning hyperparameters")?;
-    if !augmented {
-        return Ok((plain, None));
-    }
-    let z = zbar_model(&plain)?;
-    let mut aug = data;
-    for p in aug.inputs.iter_mut() {
-        p[2] = z(p[0], p[1]);
-    }
-    let h = learn(&aug, &LearnOptions::augmented(mc, seed, &plain))
-        .context("learning augmented hyperparameters")?;
-    Ok((h, Some(plain)))
-}
-
-fn local_map(
-    points: &[DepthPoint],
-    grid: Grid,
-    fixed: Option<Hyper>,
-    augmented: bool,
-    mc: &MapConfig,
-    seed: u64,
-) -> anyhow::Result<(DepthMap, Hyper)> {
-    let build = |h: Hyper, plain: Option<Hyper>| -> anyhow::Result<DepthMap> {
-        let mut m = match plain {
-            Some(p) => DepthMap::new_augmented(grid, p, h, mc)?,
-            None => DepthMap::new(grid, h, mc)?,
-        };
-        m.insert(points);
-        m.refresh()?;
-        Ok(m)
-    };
-    let (hyper, plain) = match fixed {
-        Some(h) => (h, None),
-        None => learn_hyper(points, mc, seed, augmented, |p| {
-            let m = build(p.clone(), None)?;
-            Ok(Box::new(move |x, y| m.depth_at(x, y)))
-        })?,
-    };
-    Ok((build(hyper.clone(), plain)?, hyper))
-}
-
-fn exact_map(
-    points: &[DepthPoint],
-    grid: Grid,
-    fixed: Option<Hyper>,
-    augmented: bool,
-    mc: &MapConfig,
-    seed: u64,
-) -> anyhow::Result<(GridMap, Hyper)> {
-    let data = TrainingSet::from_points(points);
-    let cells: Vec<[f64; 3]> = (0..grid.len())
-        .map(|k| {
-            let (x, y) = grid.centre_of(k);
-            [x, y, 0.0]
-        })
-        .collect();
-    let plain_at = |h: &Hyper, qs: [&[[f64; 3]]; 2]| -> anyhow::Result<[Vec<f64>; 2]> {
-        let gp = ExactGp::fit(h, &data)?;
-        Ok(qs.map(|q| gp.predict_mean(q)))
-    };
-    let (hyper, plain) = match fixed {
-        Some(h) if h.dim() == 3 => {
-            let p = Hyper::new(h.signal_std, h.noise_std, h.length_scales[..2].to_vec());
-            (h, Some(p))
-        }
-        Some(h) => (h, None),
-        None => learn_hyper(points, mc, seed, augmented, |p| {
-            let gp = ExactGp::fit(p, &data)?;
-            Ok(Box::new(move |x, y| gp.predict_mean(&[[x, y, 0.0]])[0]))
-        })?,
-    };
-    let (depth, variance) = match &plain {
-        None => ExactGp::fit(&hyper, &data)?.predict(&cells),
-        Some(p) => {
-            let [zp, zc] = plain_at(p, [&data.inputs, &cells])?;
-            let mut aug = data.clone();
-            aug.inputs.iter_mut().zip(&zp).for_each(|(i, z)| i[2] = *z);
-            let q: Vec<[f64; 3]> = cells
-                .iter()
-                .zip(&zc)
-                .map(|(c, z)| [c[0], c[1], *z])
-                .collect();
-            ExactGp::fit(&hyper, &aug)?.predict(&q)
-        }
-    };
-    Ok((
-        GridMap {
-            grid,
-            depth,
-            variance,
-        },
-        hyper,
-    ))
-}
-
 fn write_asc(map: &GridMap, prefix: &str) -> anyhow::Result<()> {
     for (name, v) in [("depth", &map.depth), ("variance", &map.variance)] {
         let path = format!("{prefix}_{name}.asc");

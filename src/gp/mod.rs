@@ -6,6 +6,7 @@
 //! depths; variances are of the latent depth (no observation noise added), m².
 
 pub mod bins;
+pub mod build;
 pub mod config;
 pub mod data;
 pub mod dense;

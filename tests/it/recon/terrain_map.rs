@@ -10,8 +10,8 @@
 //! best flat guess (the true mean depth there).
 
 use super::terrain::{self as t, Flight};
-use bathyplan::gp::learn::{learn, LearnOptions};
-use bathyplan::gp::{DepthMap, MapConfig, TrainingSet};
+use bathyplan::gp::build::{build_map, MapRequest};
+use bathyplan::gp::MapConfig;
 use bathyplan::grid::Grid;
 use bathyplan::lakebed::Lakebed;
 use bathyplan::points::DepthPoint;
@@ -23,15 +23,14 @@ pub struct MapScore {
     pub in2: f64,
 }
 
-/// Map `points` on `grid` as `bathyplan map` does, score it on `cells` (indices into `grid`).
+/// Map `points` on `grid` as `bathyplan map` does ([`build_map`]), score it on `cells` (indices into `grid`).
 pub fn map_score(points: &[DepthPoint], grid: Grid, cells: &[usize], bed: &Lakebed) -> MapScore {
-    let mc = MapConfig::default();
-    let data = TrainingSet::from_points(points);
-    let hyper = learn(&data, &LearnOptions::plain(&mc, 1)).expect("hyperparameters");
-    let mut m = DepthMap::new(grid, hyper, &mc).expect("map");
-    m.insert(points);
-    m.refresh().expect("refresh");
-    let map = m.map();
+    let req = MapRequest {
+        seed: 1,
+        ..MapRequest::default()
+    };
+    let built = build_map(points, grid, &req, &MapConfig::default()).expect("the map builds");
+    let map = &built.map;
     let (mut ss, mut inside) = (0.0, 0usize);
     for &k in cells {
         let (x, y) = grid.centre_of(k);

@@ -1,0 +1,181 @@
+//! A whole map from one set of points, as `bathyplan map` makes it: hyperparameters learned
+//! from the points (or given), then the streaming [`DepthMap`] (local GPs or the inducing
+//! grid, binned) or, on request, the exact GP on every point. One pipeline for the CLI and for
+//! tests that score maps against a known bed.
+
+use super::learn::{learn, LearnOptions};
+use super::{DepthMap, ExactGp, GpError, Hyper, MapConfig, TrainingSet};
+use crate::grid::{Grid, GridMap};
+use crate::points::DepthPoint;
+
+/// How to build the map.
+#[derive(Debug, Clone, Default)]
+pub struct MapRequest {
+    /// Fixed hyperparameters (two length scales, or three for augmented inputs); `None`:
+    /// learned from the points.
+    pub fixed: Option<Hyper>,
+    /// Augmented inputs `(x, y, z̄)` (implied by fixed hyperparameters with three length
+    /// scales).
+    pub augmented: bool,
+    /// The exact GP on all points instead of the binned local approximation.
+    pub exact: bool,
+    /// Seed of learning's subsample and restarts.
+    pub seed: u64,
+}
+
+/// The map and what it was made with.
+#[derive(Debug, Clone)]
+pub struct BuiltMap {
+    /// Mean depth and latent variance per cell.
+    pub map: GridMap,
+    /// The hyperparameters used (learned or fixed).
+    pub hyper: Hyper,
+    /// Bins the points went into (`None` for the exact GP).
+    pub bins: Option<usize>,
+}
+
+/// Why a map could not be built, with the step that failed.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum BuildError {
+    /// Learning the plain hyperparameters failed.
+    #[error("learning hyperparameters: {0}")]
+    Learn(GpError),
+    /// Learning the augmented hyperparameters failed.
+    #[error("learning augmented hyperparameters: {0}")]
+    LearnAugmented(GpError),
+    /// Building or refreshing the map failed.
+    #[error("{0}")]
+    Map(GpError),
+}
+
+impl From<GpError> for BuildError {
+    fn from(e: GpError) -> Self {
+        BuildError::Map(e)
+    }
+}
+
+/// Build the map of `points` on `grid`.
+pub fn build_map(
+    points: &[DepthPoint],
+    grid: Grid,
+    req: &MapRequest,
+    mc: &MapConfig,
+) -> Result<BuiltMap, BuildError> {
+    let augmented = req.augmented || req.fixed.as_ref().is_some_and(|h| h.dim() == 3);
+    if req.exact {
+        let (map, hyper) = exact_map(points, grid, req.fixed.clone(), augmented, mc, req.seed)?;
+        return Ok(BuiltMap {
+            map,
+            hyper,
+            bins: None,
+        });
+    }
+    let (m, hyper) = local_map(points, grid, req.fixed.clone(), augmented, mc, req.seed)?;
+    Ok(BuiltMap {
+        map: m.map().clone(),
+        hyper,
+        bins: Some(m.bins().len()),
+    })
+}
+
+/// Learn plain hyperparameters (and augmented ones when asked, with z̄ from `zbar_model`):
+/// the hyperparameters to map with, and the plain ones when those are augmented.
+fn learn_hyper(
+    points: &[DepthPoint],
+    mc: &MapConfig,
+    seed: u64,
+    augmented: bool,
+    zbar_model: impl FnOnce(&Hyper) -> Result<Box<dyn Fn(f64, f64) -> f64>, GpError>,
+) -> Result<(Hyper, Option<Hyper>), BuildError> {
+    let data = TrainingSet::from_points(points);
+    let plain = learn(&data, &LearnOptions::plain(mc, seed)).map_err(BuildError::Learn)?;
+    if !augmented {
+        return Ok((plain, None));
+    }
+    let z = zbar_model(&plain)?;
+    let mut aug = data;
+    for p in aug.inputs.iter_mut() {
+        p[2] = z(p[0], p[1]);
+    }
+    let h = learn(&aug, &LearnOptions::augmented(mc, seed, &plain))
+        .map_err(BuildError::LearnAugmented)?;
+    Ok((h, Some(plain)))
+}
+
+fn local_map(
+    points: &[DepthPoint],
+    grid: Grid,
+    fixed: Option<Hyper>,
+    augmented: bool,
+    mc: &MapConfig,
+    seed: u64,
+) -> Result<(DepthMap, Hyper), BuildError> {
+    let build = |h: Hyper, plain: Option<Hyper>| -> Result<DepthMap, GpError> {
+        let mut m = match plain {
+            Some(p) => DepthMap::new_augmented(grid, p, h, mc)?,
+            None => DepthMap::new(grid, h, mc)?,
+        };
+        m.insert(points);
+        m.refresh()?;
+        Ok(m)
+    };
+    let (hyper, plain) = match fixed {
+        Some(h) => (h, None),
+        None => learn_hyper(points, mc, seed, augmented, |p| {
+            let m = build(p.clone(), None)?;
+            Ok(Box::new(move |x, y| m.depth_at(x, y)))
+        })?,
+    };
+    Ok((build(hyper.clone(), plain)?, hyper))
+}
+
+fn exact_map(
+    points: &[DepthPoint],
+    grid: Grid,
+    fixed: Option<Hyper>,
+    augmented: bool,
+    mc: &MapConfig,
+    seed: u64,
+) -> Result<(GridMap, Hyper), BuildError> {
+    let data = TrainingSet::from_points(points);
+    let cells: Vec<[f64; 3]> = (0..grid.len())
+        .map(|k| {
+            let (x, y) = grid.centre_of(k);
+            [x, y, 0.0]
+        })
+        .collect();
+    let (hyper, plain) = match fixed {
+        Some(h) if h.dim() == 3 => {
+            let p = Hyper::new(h.signal_std, h.noise_std, h.length_scales[..2].to_vec());
+            (h, Some(p))
+        }
+        Some(h) => (h, None),
+        None => learn_hyper(points, mc, seed, augmented, |p| {
+            let gp = ExactGp::fit(p, &data)?;
+            Ok(Box::new(move |x, y| gp.predict_mean(&[[x, y, 0.0]])[0]))
+        })?,
+    };
+    let (depth, variance) = match &plain {
+        None => ExactGp::fit(&hyper, &data)?.predict(&cells),
+        Some(p) => {
+            let gp = ExactGp::fit(p, &data)?;
+            let (zp, zc) = (gp.predict_mean(&data.inputs), gp.predict_mean(&cells));
+            let mut aug = data.clone();
+            aug.inputs.iter_mut().zip(&zp).for_each(|(i, z)| i[2] = *z);
+            let q: Vec<[f64; 3]> = cells
+                .iter()
+                .zip(&zc)
+                .map(|(c, z)| [c[0], c[1], *z])
+                .collect();
+            ExactGp::fit(&hyper, &aug)?.predict(&q)
+        }
+    };
+    Ok((
+        GridMap {
+            grid,
+            depth,
+            variance,
+        },
+        hyper,
+    ))
+}
