@@ -63,14 +63,14 @@ pub fn build_map(
 ) -> Result<BuiltMap, BuildError> {
     let augmented = req.augmented || req.fixed.as_ref().is_some_and(|h| h.dim() == 3);
     if req.exact {
-        let (map, hyper) = exact_map(points, grid, req.fixed.clone(), augmented, mc, req.seed)?;
+        let (map, hyper) = exact_map(points, grid, req, augmented, mc)?;
         return Ok(BuiltMap {
             map,
             hyper,
             bins: None,
         });
     }
-    let (m, hyper) = local_map(points, grid, req.fixed.clone(), augmented, mc, req.seed)?;
+    let (m, hyper) = local_map(points, grid, req, augmented, mc)?;
     Ok(BuiltMap {
         map: m.map().clone(),
         hyper,
@@ -105,11 +105,11 @@ fn learn_hyper(
 fn local_map(
     points: &[DepthPoint],
     grid: Grid,
-    fixed: Option<Hyper>,
+    req: &MapRequest,
     augmented: bool,
     mc: &MapConfig,
-    seed: u64,
 ) -> Result<(DepthMap, Hyper), BuildError> {
+    let (fixed, seed) = (req.fixed.clone(), req.seed);
     let build = |h: Hyper, plain: Option<Hyper>| -> Result<DepthMap, GpError> {
         let mut m = match plain {
             Some(p) => DepthMap::new_augmented(grid, p, h, mc)?,
@@ -132,11 +132,11 @@ fn local_map(
 fn exact_map(
     points: &[DepthPoint],
     grid: Grid,
-    fixed: Option<Hyper>,
+    req: &MapRequest,
     augmented: bool,
     mc: &MapConfig,
-    seed: u64,
 ) -> Result<(GridMap, Hyper), BuildError> {
+    let (fixed, seed) = (req.fixed.clone(), req.seed);
     let data = TrainingSet::from_points(points);
     let cells: Vec<[f64; 3]> = (0..grid.len())
         .map(|k| {
