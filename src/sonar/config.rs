@@ -90,6 +90,12 @@ pub struct ReconConfig {
     pub relief_min_slope_deg: f64,
     /// Memory of the relief statistics, in pings (exponential).
     pub relief_memory: f64,
+    /// Along-track window over which each shading ratio is averaged with the preceding
+    /// pings' at the same slant range, as a fraction of `relief_length` (0 = off; the ping
+    /// count follows from the measured ping spacing, at most 16). Speckle and the DVL's
+    /// range noise are independent ping to ping (pings are a fraction of a metre apart and
+    /// see nearly the same bed), relief and reflectivity are not.
+    pub cross_ping_window: f64,
     /// Spread (1σ) of the regional slope assumed before the track has shown it, degrees
     /// (`slope_prior_deg` is the local slopes' spread until then).
     pub regional_slope_deg: f64,
@@ -161,6 +167,7 @@ impl Default for ReconConfig {
             relief_length: 2.0,
             relief_min_slope_deg: 1.0,
             relief_memory: 500.0,
+            cross_ping_window: 0.5,
             regional_slope_deg: 3.0,
             regional_slope_no_dvl_deg: 10.0,
             anchor_std: 0.05,
@@ -270,6 +277,9 @@ impl ReconConfig {
         positive(self.gain_log_std, "gain_log_std")?;
         finite_ge0(self.swath_memory_reach, "swath_memory_reach")?;
         positive(self.relief_length, "relief_length")?;
+        if !(0.0..=5.0).contains(&self.cross_ping_window) {
+            return Err("recon.cross_ping_window must be in [0, 5]".into());
+        }
         if !(self.relief_min_slope_deg > 0.0 && self.relief_min_slope_deg < 45.0) {
             return Err("recon.relief_min_slope_deg must be in (0, 45)".into());
         }

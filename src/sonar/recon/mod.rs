@@ -3,6 +3,8 @@
 //! Per ping and side the intensities are decimated; the first bottom return ends the nadir
 //! gap and is cross-checked against the nav altitude; the beam pattern `K·R·Φ(β)` is learned
 //! online with a range gain ([`pattern`]); each sample's shading `cos θ = I / (G·K·R·Φ)`
+//! (averaged with the preceding pings' at the same slant range over a short stretch of track,
+//! `cross_ping_window`)
 //! gives the slope (`geometry::slope_from_shading`, shrunk toward flat by the measured
 //! shading noise) and the profile is integrated outward from the nadir
 //! anchor (vehicle depth + altitude), corrected onto any DVL beam anchors, and given a noise
@@ -225,6 +227,12 @@ pub struct Reconstructor {
     /// Per side and decimated sample: the relative shading offset divided out as albedo
     /// (it could as well have been slope, so its integral widens the variance).
     qdev: [Vec<f64>; 2],
+    /// Per side: the recent pings' shading ratios, for the cross-ping average.
+    xping: [profile::PingRows; 2],
+    /// Mean distance between consecutive pings' sonar positions (NaN until two are seen),
+    /// and the last position.
+    spacing: f64,
+    last_xy: Option<(f64, f64)>,
     /// How the bed varies along the track (the fusion's relief prior).
     relief: ReliefStats,
     smoother: Smoother,
@@ -270,6 +278,9 @@ impl Reconstructor {
             qnoise: [f64::NAN; 2],
             qmean: [Vec::new(), Vec::new()],
             qdev: [Vec::new(), Vec::new()],
+            xping: Default::default(),
+            spacing: f64::NAN,
+            last_xy: None,
             relief: ReliefStats::new(
                 cfg.relief_length,
                 cfg.relief_min_slope_deg,

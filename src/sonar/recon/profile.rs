@@ -81,6 +81,7 @@ impl Reconstructor {
         }
         out.push(nadir);
         self.stats.points += 1;
+        self.track_spacing(g);
         for si in 0..2 {
             self.smooth_shading(si, g);
         }
@@ -313,8 +314,17 @@ impl Reconstructor {
             self.pred.push(pred);
             self.qbuf.push(i as f64 / pred);
         }
+        // The noise is measured on this ping's own ratios, before the cross-ping average:
+        // the Wiener shrink and the fusion keep it (with the measured noise lowered by the
+        // average, the shrink toward flat eases and the planes' tilt, which shading reads
+        // flatter than it is, shows: plane-10's bias at 20-30 m went from 0.13 to 0.19 m).
         self.estimate_shading_noise(si);
         self.normalise_albedo(si);
+        let n = self.cross_ping_count();
+        if n > 1 {
+            let lo = self.cfg.shadow_ratio;
+            self.xping[si].push_average(&mut self.qbuf, n, (g.r0, g.dr), lo);
+        }
         smooth_f64(
             &self.qbuf,
             self.cfg.smooth_samples / 2,
@@ -330,6 +340,33 @@ impl Reconstructor {
                 i
             });
         }
+    }
+
+    /// The ping spacing from consecutive sonar positions; a jump (a new line, a gap) clears the
+    /// cross-ping windows.
+    fn track_spacing(&mut self, g: &PingGeom) {
+        if let Some((px, py)) = self.last_xy {
+            let d = (g.sx - px).hypot(g.sy - py);
+            if d > CROSS_PING_JUMP {
+                self.xping.iter_mut().for_each(PingRows::clear);
+            } else if self.spacing.is_nan() {
+                self.spacing = d;
+            } else {
+                self.spacing = 0.9 * self.spacing + 0.1 * d;
+            }
+        }
+        self.last_xy = Some((g.sx, g.sy));
+    }
+
+    /// How many pings (this one and those before it) a shading ratio is averaged over:
+    /// those within `cross_ping_window × relief_length` along the track.
+    fn cross_ping_count(&self) -> usize {
+        let w = self.cfg.cross_ping_window * self.cfg.relief_length;
+        if w.is_nan() || w <= 0.0 || self.spacing.is_nan() {
+            return 1;
+        }
+        let n = 1.0 + (w / self.spacing.max(1e-3)).floor();
+        (n as usize).clamp(1, CROSS_PING_MAX)
     }
 
     /// Divide the ratios `self.qbuf` of side `si` by (a fraction of) their along-track mean
@@ -392,6 +429,68 @@ impl Reconstructor {
             } else {
                 0.95 * old + 0.05 * v
             };
+        }
+    }
+}
+
+/// Most pings a cross-ping window holds.
+const CROSS_PING_MAX: usize = 16;
+
+/// A move between consecutive pings longer than this (m) starts the windows afresh.
+const CROSS_PING_JUMP: f64 = 5.0;
+
+/// One side's shading ratios of the last [`CROSS_PING_MAX`] pings (a ring), on one
+/// slant-range grid.
+#[derive(Debug, Default)]
+pub(super) struct PingRows {
+    rows: Vec<Vec<f64>>,
+    next: usize,
+    filled: usize,
+    /// Range start and sample width of the rows held.
+    grid: (f64, f64),
+    sum: Vec<(f64, u32)>,
+}
+
+impl PingRows {
+    fn clear(&mut self) {
+        self.filled = 0;
+    }
+
+    /// Keep `q` as the newest row, then replace each of its lit ratios (above `lo`, below 5)
+    /// by the mean of the lit ratios of the newest `n` rows at the same sample.
+    fn push_average(&mut self, q: &mut [f64], n: usize, grid: (f64, f64), lo: f64) {
+        if grid != self.grid {
+            self.filled = 0;
+            self.grid = grid;
+        }
+        if self.rows.len() < CROSS_PING_MAX {
+            self.rows.resize_with(CROSS_PING_MAX, Vec::new);
+        }
+        let slot = self.next;
+        self.rows[slot].clear();
+        self.rows[slot].extend_from_slice(q);
+        self.next = (slot + 1) % CROSS_PING_MAX;
+        self.filled = (self.filled + 1).min(CROSS_PING_MAX);
+        let n = n.min(self.filled);
+        if n <= 1 {
+            return;
+        }
+        let lit = |v: f64| v > lo && v < 5.0;
+        self.sum.clear();
+        self.sum.resize(q.len(), (0.0, 0));
+        for j in 0..n {
+            let row = &self.rows[(slot + CROSS_PING_MAX - j) % CROSS_PING_MAX];
+            for (a, &v) in self.sum.iter_mut().zip(row) {
+                if lit(v) {
+                    a.0 += v;
+                    a.1 += 1;
+                }
+            }
+        }
+        for (v, a) in q.iter_mut().zip(&self.sum) {
+            if lit(*v) && a.1 > 0 {
+                *v = a.0 / a.1 as f64;
+            }
         }
     }
 }
@@ -480,6 +579,28 @@ mod tests {
             length,
             regional_var: 0.01,
         }
+    }
+
+    #[test]
+    fn the_cross_ping_average_takes_lit_ratios_of_the_newest_rows_only() {
+        let mut w = PingRows::default();
+        let grid = (0.0, 0.1);
+        for v in [0.8, 1.0, 1.2] {
+            let mut q = vec![v, v, 0.01];
+            w.push_average(&mut q, 2, grid, 0.1);
+            if v == 0.8 {
+                assert_eq!(q, vec![0.8, 0.8, 0.01]);
+            }
+        }
+        // The newest two rows, this one and the last: (1.2 + 1.4) / 2; a shadow stays one.
+        let mut q = vec![1.4, 0.05, 0.01];
+        w.push_average(&mut q, 2, grid, 0.1);
+        assert!((q[0] - 1.3).abs() < 1e-12, "{q:?}");
+        assert_eq!(q[1..], [0.05, 0.01]);
+        // A new slant-range grid starts afresh.
+        let mut q = vec![2.0, 2.0, 2.0];
+        w.push_average(&mut q, 3, (0.0, 0.2), 0.1);
+        assert_eq!(q, vec![2.0; 3]);
     }
 
     #[test]

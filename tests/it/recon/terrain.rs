@@ -38,8 +38,8 @@ pub struct BandErrors {
     pub flat_band: [f64; 5],
     pub stats: ReconStats,
     /// Every scored point: (distance from the vehicle, error, σ, depth − the ping's nadir
-    /// depth, side: +1 starboard), for analysis.
-    pub samples: Vec<[f64; 5]>,
+    /// depth, side: +1 starboard, the ping's time in µs), for analysis.
+    pub samples: Vec<[f64; 6]>,
 }
 
 impl BandErrors {
@@ -262,7 +262,8 @@ pub fn run(bed: &Lakebed, seed: u64, flight: Flight, cfg: &ReconConfig) -> BandE
             } else {
                 -1.0
             };
-            e.samples.push([dist, err, sigma, p.depth - nadir, side]);
+            e.samples
+                .push([dist, err, sigma, p.depth - nadir, side, key as f64]);
         }
     }
     e
@@ -589,6 +590,29 @@ fn terrain_diag() {
             );
         }
     }
+    // Along-track correlation of the point errors at the same ground range (0.25 m bins),
+    // per band, at lags of 1, 3, 7, 13, 33 pings (0.15, 0.45, 1.05, 1.95, 4.95 m at 1.5 m/s,
+    // 10 Hz); with `DIAG_PAIR` also of the part the sim's noise adds (noisy − quiet, the same
+    // flight point for point) and of the quiet (model) error.
+    let pair = std::env::var("DIAG_PAIR").is_ok();
+    let quiet_res = pair.then(|| {
+        sweep(
+            &names,
+            &[1, 2, 3],
+            Flight {
+                quiet: true,
+                ..Flight::default()
+            },
+            &cfg,
+        )
+    });
+    for (i, (name, _, per)) in res.iter().enumerate() {
+        eprintln!("lag corr {name}: {}", lag_corr(per, None));
+        if let Some(q) = &quiet_res {
+            eprintln!("  quiet (model) {}", lag_corr(&q[i].2, None));
+            eprintln!("  noise (noisy-quiet) {}", lag_corr(per, Some(&q[i].2)));
+        }
+    }
     // The finding it is run for (issue 12's note): on textured and rough beds the far-range
     // error is most of the point's departure from the nadir depth (the depression model
     // error, measured slopes 0.65–1.02 at 20–30 m), where near the track it is not (|slope|
@@ -606,4 +630,59 @@ fn terrain_diag() {
             "{name}: err~dep slopes {s:?}"
         );
     }
+}
+
+/// Per band: RMS of the point errors and their correlation at the same ground range (0.25 m
+/// bins) and side with the points of the pings 1, 3, 7, 13 and 33 later (same seed); with
+/// `minus`, of the error less that of the same point in `minus`'s runs.
+fn lag_corr(per: &[BandErrors], minus: Option<&[BandErrors]>) -> String {
+    use std::collections::HashMap;
+    const LAGS: [u64; 5] = [1, 3, 7, 13, 33];
+    type Key = (u64, i8, i64);
+    let key = |s: &[f64; 6]| -> Key { (s[5] as u64, s[4] as i8, (s[0] / 0.25).floor() as i64) };
+    // Per band and lag: (n, Σa, Σb, Σa², Σb², Σab); per band (n, Σe²).
+    let mut acc = [[[0.0f64; 6]; 5]; 5];
+    let mut rms = [(0.0f64, 0.0f64); 5];
+    for (k, e) in per.iter().enumerate() {
+        let mut m: HashMap<Key, f64> = e.samples.iter().map(|s| (key(s), s[1])).collect();
+        if let Some(q) = minus {
+            let qm: HashMap<Key, f64> = q[k].samples.iter().map(|s| (key(s), s[1])).collect();
+            m = m
+                .into_iter()
+                .filter_map(|(k, v)| qm.get(&k).map(|w| (k, v - w)))
+                .collect();
+        }
+        for (&(t, sd, bin), &a) in &m {
+            let d = (bin as f64 + 0.5) * 0.25;
+            let Some(b) = BANDS.iter().position(|&(lo, hi)| d >= lo && d < hi) else {
+                continue;
+            };
+            rms[b].0 += 1.0;
+            rms[b].1 += a * a;
+            for (li, &lag) in LAGS.iter().enumerate() {
+                if let Some(&c) = m.get(&(t + lag * 100_000, sd, bin)) {
+                    let s = &mut acc[b][li];
+                    s[0] += 1.0;
+                    s[1] += a;
+                    s[2] += c;
+                    s[3] += a * a;
+                    s[4] += c * c;
+                    s[5] += a * c;
+                }
+            }
+        }
+    }
+    let mut out = String::new();
+    for b in 0..5 {
+        out += &format!("| b{b} rms {:.3} ρ", (rms[b].1 / rms[b].0.max(1.0)).sqrt());
+        for s in &acc[b] {
+            let n = s[0].max(1.0);
+            let cov = s[5] / n - s[1] / n * s[2] / n;
+            let va = s[3] / n - (s[1] / n).powi(2);
+            let vb = s[4] / n - (s[2] / n).powi(2);
+            out += &format!(" {:.2}", cov / (va * vb).sqrt().max(1e-12));
+        }
+        out += " ";
+    }
+    out
 }
