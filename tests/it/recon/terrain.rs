@@ -393,7 +393,7 @@ fn terrain_report() {
     check(&res, &BOUNDS, &report);
     // Without anchors the points follow the shading-only profile (clean shading is followed:
     // the synthetic beds of tests/it/recon.rs), textured shading too. Measured (2 seeds):
-    // plane-5 0.44, fractal-moderate 1.54, fractal-rugged 0.87, terraces 1.34 × the flat
+    // plane-5 0.43, fractal-moderate 1.52, fractal-rugged 0.85, terraces 1.32 × the flat
     // guess — worse than a flat guess on textured beds without DVL (not met).
     for (name, pooled, _) in &res2 {
         let (all, flat) = pooled.overall();
@@ -433,13 +433,16 @@ fn terrain_report() {
 /// instead of 15 m) as far as the DVL's cross-track tilt has held along the track, so the
 /// shading slopes (which read a tilt as flat: both sides see the same `cos θ = d⊥/r`) no longer
 /// pull the measured tilt back to flat: planes' bias within 0.2 m up to 15°; rough beds as
-/// before (channels 0.85 → 0.86).
+/// before (channels 0.85 → 0.86). `recon8b`: each shading ratio averaged with the preceding
+/// pings' at the same range over 1 m of track (`cross_ping_window`; speckle is independent
+/// ping to ping): every class the same or better (gentle 1.21 → 1.12, terraces 0.74 → 0.72).
 pub const BOUNDS: [(&str, f64, f64, f64, f64); 11] = [
-    // 0.12 m absolute (checked < 0.2 below) / bias 0.01 / 100 %.
+    // 0.10 m absolute (0.12 before the cross-ping average; checked < 0.2 below) / bias 0.01 /
+    // 100 %.
     ("plane-0", f64::INFINITY, 0.2, 0.9, 1.0),
-    // 0.14 (0.13-0.15; recon6 0.18) / 0.12 (was 0.17) / 100 %.
+    // 0.13 (0.12-0.13; recon7b 0.14, recon6 0.18) / 0.12 (was 0.17) / 100 %.
     ("plane-5", 0.18, 0.16, 0.9, 1.0),
-    // 0.21 (0.21-0.22; recon6 0.27) / 0.13 (was 0.25) / 99-100 %.
+    // 0.21 (0.21-0.22; recon6 0.27) / 0.14 (was 0.25) / 99-100 %.
     ("plane-10", 0.25, 0.18, 0.95, 1.0),
     // 0.25 (0.25; recon6 0.33) / 0.19 at 20-30 m (was 0.35 at 15-20 m) / 99 %.
     ("plane-15", 0.3, 0.25, 0.95, 1.0),
@@ -451,18 +454,19 @@ pub const BOUNDS: [(&str, f64, f64, f64, f64); 11] = [
     // the 10° Wiener shrink; recon8a: a clamp about the DVL plane fixes planes but breaks the
     // ridge and paper-site recordings, whose flanks the DVL cannot tell from a plane).
     ("plane-25", 0.52, 6.6, 0.95, 1.0),
-    // 1.21 (1.10-1.28; was 1.51) / 0.02 / 100 %: 0.18 m against a flat guess of 0.15 m.
-    ("fractal-gentle", 1.3, 0.2, 0.9, 1.0),
-    // 0.81 (0.71-0.86; was 1.04) / 0.05 / 97 %.
-    ("fractal-moderate", 0.88, 0.2, 0.94, 1.0),
-    // 0.71 (0.63-0.78; was 1.01) / 0.12 / 94 % (was 87 %).
-    ("fractal-rugged", 0.78, 0.2, 0.9, 1.0),
-    // 0.86 (0.61-1.16; recon6 0.85, was 1.08) / 0.31 (was 0.50) / 90 %.
+    // 1.12 (0.99-1.21; recon7b 1.21, was 1.51) / 0.02 / 100 %: 0.17 m against a flat guess
+    // of 0.15 m.
+    ("fractal-gentle", 1.25, 0.2, 0.9, 1.0),
+    // 0.80 (0.70-0.84; was 1.04) / 0.05 / 95 %.
+    ("fractal-moderate", 0.86, 0.2, 0.94, 1.0),
+    // 0.70 (0.63-0.77; was 1.01) / 0.11 / 92 % (was 87 %).
+    ("fractal-rugged", 0.76, 0.2, 0.9, 1.0),
+    // 0.85 (0.62-1.15; recon6 0.85, was 1.08) / 0.29 (was 0.50) / 90 %.
     ("channels", 0.92, 0.4, 0.88, 1.0),
-    // 0.74 (0.69-0.77; was 0.93) / 0.01 / 98 %.
-    ("terraces", 0.8, 0.2, 0.9, 1.0),
-    // 0.64 (0.56-0.84; was 0.97) / 0.07 / 97 %.
-    ("mixed", 0.7, 0.2, 0.93, 1.0),
+    // 0.72 (0.67-0.75; was 0.93) / 0.01 / 97 %.
+    ("terraces", 0.78, 0.2, 0.9, 1.0),
+    // 0.63 (0.57-0.82; was 0.97) / 0.08 / 96 %.
+    ("mixed", 0.68, 0.2, 0.93, 1.0),
 ];
 
 pub fn check(
@@ -652,9 +656,10 @@ fn terrain_diag() {
         }
     }
     // The finding it is run for (issue 12's note): on textured and rough beds the far-range
-    // error is most of the point's departure from the nadir depth (the depression model
-    // error, measured slopes 0.65–1.02 at 20–30 m), where near the track it is not (|slope|
-    // ≤ 0.1).
+    // error grows with the point's departure from the nadir depth (the depression model
+    // error: regression slopes 0.65–1.02 at 20–30 m when first measured, 0.33–0.82 after
+    // recon6–8 — gentle 0.82, channels 0.61, moderate 0.45, terraces 0.38, mixed 0.36,
+    // rugged 0.33), where near the track it does not (|slope| ≤ 0.1).
     for (name, s) in &slopes {
         if !["fractal", "channels", "terraces", "mixed"]
             .iter()
@@ -664,7 +669,7 @@ fn terrain_diag() {
         }
         let (near, far) = (s[0], s[s.len() - 1]);
         assert!(
-            near.abs() < 0.2 && far > 0.5,
+            near.abs() < 0.2 && far > 0.25,
             "{name}: err~dep slopes {s:?}"
         );
     }
