@@ -153,8 +153,7 @@ fn bounding_grid(points: &[DepthPoint], res: f64) -> anyhow::Result<Grid> {
     Grid::new(lo(x0), lo(y0), hi(x1), hi(y1), res).map_err(|m| anyhow!("bounds of the points: {m}"))
 }
 
-/// Learn plain hyperparameters (and augmented ones when asked, with z̄ from `zbar_model`):
-/// the hyperparameters to map with, and the plain ones when those are augmented.
+/// Write the map's depth and variance as ESRI ASCII grids `PREFIX_depth.asc`, `PREFIX_variance.asc`.
 fn write_asc(map: &GridMap, prefix: &str) -> anyhow::Result<()> {
     for (name, v) in [("depth", &map.depth), ("variance", &map.variance)] {
         let path = format!("{prefix}_{name}.asc");
