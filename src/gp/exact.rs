@@ -83,7 +83,7 @@ pub struct ExactGp {
 
 /// Factorise the column-major `n × n` matrix `a` in place, with escalating diagonal jitter
 /// (rebuilding it with `rebuild`) when it is numerically indefinite. Returns the jitter.
-fn factor_jittered(
+pub(crate) fn factor_jittered(
     a: &mut Vec<f64>,
     n: usize,
     threads: usize,

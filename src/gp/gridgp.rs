@@ -319,30 +319,26 @@ impl GridGp {
         p
     }
 
-    /// [`Self::assemble`] factorised with escalating diagonal jitter. Why: the node sums keep
-    /// each Gaussian only out to `CUT`, so `P = I + c²·…` is PSD only up to that truncation;
-    /// with a tiny learned noise (c² ~ 10⁶, e.g. a nadir track alone over a plane) the
-    /// truncation error outgrows the `I` and the plain factorisation fails. The jitter is a
-    /// slightly stronger prior at the nodes, logged.
-    fn factor_jittered(&self, win: Window, threads: usize) -> Result<Vec<f64>, GpError> {
+    /// [`Self::assemble`] Cholesky-factorised: the lower factor, its strict upper triangle
+    /// zeroed. With escalating diagonal jitter where the plain factorisation fails (the shared
+    /// [`super::exact::factor_jittered`]). Why: the node sums keep each Gaussian only out to
+    /// `CUT`, so `P = I + c²·…` is PSD only up to that truncation; with a tiny learned noise
+    /// (c² ~ 10⁶, e.g. a nadir track alone over a plane) the truncation error outgrows the `I`.
+    /// The jitter is a slightly stronger prior at the nodes, logged.
+    fn factor(&self, win: Window, threads: usize) -> Result<Vec<f64>, GpError> {
         let m = win.len();
-        let p0 = self.assemble(win);
-        let scale = (0..m).map(|i| p0[i * m + i]).fold(1.0f64, f64::max);
-        let mut jitter = 1e-10 * scale;
-        while jitter <= scale {
-            let mut p = p0.clone();
-            (0..m).for_each(|i| p[i * m + i] += jitter);
-            if dense::cholesky(&mut p, m, threads) {
-                tracing::warn!(
-                    jitter,
-                    scale,
-                    "inducing-grid posterior needed diagonal jitter (a very small noise_std)"
-                );
-                return Ok(p);
-            }
-            jitter *= 10.0;
+        let mut p = self.assemble(win);
+        let jitter = super::exact::factor_jittered(&mut p, m, threads, || self.assemble(win))?;
+        if jitter > 0.0 {
+            tracing::warn!(
+                jitter,
+                "inducing-grid posterior needed diagonal jitter (a very small noise_std)"
+            );
         }
-        Err(GpError::NotPositiveDefinite(jitter / 10.0))
+        for c in 0..m {
+            p[c * m..c * m + c].iter_mut().for_each(|v| *v = 0.0);
+        }
+        Ok(p)
     }
 
     /// Whether any point's weight reaches the nodes of `win` (else `P` there is `I`).
@@ -363,13 +359,7 @@ impl GridGp {
         }
         let m = win.len();
         let g = self.nodes;
-        let mut p = self.assemble(win);
-        if !dense::cholesky(&mut p, m, threads) {
-            p = self.factor_jittered(win, threads)?;
-        }
-        for c in 0..m {
-            p[c * m..c * m + c].iter_mut().for_each(|v| *v = 0.0);
-        }
+        let p = self.factor(win, threads)?;
         let c = self.c2.sqrt();
         let gather = |s: &[f64]| -> Vec<f64> {
             let mut v = Vec::with_capacity(m);

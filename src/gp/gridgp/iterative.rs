@@ -390,13 +390,7 @@ impl GridGp {
             });
         }
         let m = t.win.len();
-        let mut p = self.assemble(t.win);
-        if !dense::cholesky(&mut p, m, 1) {
-            return Err(GpError::NotPositiveDefinite(0.0));
-        }
-        for k in 0..m {
-            p[k * m..k * m + k].iter_mut().for_each(|v| *v = 0.0);
-        }
+        let p = self.factor(t.win, 1)?;
         let mut sigma = dense::inverse_from_cholesky(&p, m, 1);
         drop(p);
         for k in 0..m {
