@@ -58,6 +58,18 @@ impl Grid {
         })
     }
 
+    /// The bounding box of `xy`, rounded out to whole cells of `res` metres (so every point
+    /// lies inside a cell).
+    pub fn covering(xy: impl IntoIterator<Item = (f64, f64)>, res: f64) -> Result<Self, String> {
+        let (mut x0, mut y0, mut x1, mut y1) = (f64::MAX, f64::MAX, f64::MIN, f64::MIN);
+        for (x, y) in xy {
+            (x0, y0, x1, y1) = (x0.min(x), y0.min(y), x1.max(x), y1.max(y));
+        }
+        let lo = |v: f64| (v / res).floor() * res;
+        let hi = |v: f64| ((v / res).floor() + 1.0) * res;
+        Grid::new(lo(x0), lo(y0), hi(x1), hi(y1), res)
+    }
+
     /// Parse `XMIN,YMIN,XMAX,YMAX` bounds with a resolution.
     pub fn parse_bounds(bounds: &str, res: f64) -> Result<Self, String> {
         let v: Vec<f64> = bounds

@@ -141,16 +141,8 @@ fn bounding_grid(points: &[DepthPoint], res: f64) -> anyhow::Result<Grid> {
     if !(res.is_finite() && res > 0.0) {
         bail!("--resolution {res}: must be a positive number");
     }
-    let (mut x0, mut y0, mut x1, mut y1) = (f64::MAX, f64::MAX, f64::MIN, f64::MIN);
-    for p in points {
-        x0 = x0.min(p.x);
-        y0 = y0.min(p.y);
-        x1 = x1.max(p.x);
-        y1 = y1.max(p.y);
-    }
-    let lo = |v: f64| (v / res).floor() * res;
-    let hi = |v: f64| ((v / res).floor() + 1.0) * res;
-    Grid::new(lo(x0), lo(y0), hi(x1), hi(y1), res).map_err(|m| anyhow!("bounds of the points: {m}"))
+    Grid::covering(points.iter().map(|p| (p.x, p.y)), res)
+        .map_err(|m| anyhow!("bounds of the points: {m}"))
 }
 
 /// Write the map's depth and variance as ESRI ASCII grids `PREFIX_depth.asc`, `PREFIX_variance.asc`.

@@ -42,10 +42,6 @@ pub struct BandErrors {
     pub samples: Vec<[f64; 6]>,
     /// Points not scored because the true bed there lies above the sonar.
     pub above_sonar: usize,
-    /// The run's points and the vehicle's nadir track (the DVL altitude below each ping), for
-    /// the map-level comparison; not pooled by `add`.
-    pub points: Vec<DepthPoint>,
-    pub track: Vec<DepthPoint>,
 }
 
 impl BandErrors {
@@ -120,6 +116,20 @@ impl Default for Flight {
 
 /// Fly `bed` (seeded heading and start), reconstruct, score.
 pub fn run(bed: &Lakebed, seed: u64, flight: Flight, cfg: &ReconConfig) -> BandErrors {
+    flown(bed, seed, flight, cfg).errors
+}
+
+/// A scored run with what was flown, for the map-level comparison.
+pub struct Flown {
+    pub errors: BandErrors,
+    /// The reconstruction's points.
+    pub points: Vec<DepthPoint>,
+    /// The vehicle's nadir track: the DVL altitude below each ping, at the vehicle.
+    pub track: Vec<DepthPoint>,
+}
+
+/// [`run`], keeping the points and the nadir track.
+pub fn flown(bed: &Lakebed, seed: u64, flight: Flight, cfg: &ReconConfig) -> Flown {
     let mut rng = ChaCha8Rng::seed_from_u64(seed.wrapping_mul(0x9E37_79B9) ^ 0xBED);
     let (mut son_s, mut dvl_s) = (SonarSettings::default(), DvlSettings::default());
     if flight.quiet {
@@ -280,7 +290,7 @@ pub fn run(bed: &Lakebed, seed: u64, flight: Flight, cfg: &ReconConfig) -> BandE
                 .push([dist, err, sigma, p.depth - nadir, side, key as f64]);
         }
     }
-    e.track = at
+    let mut track: Vec<DepthPoint> = at
         .iter()
         .filter(|(_, v)| v.3.is_finite())
         .map(|(&t, &(x, y, _, nadir, _))| DepthPoint {
@@ -291,10 +301,12 @@ pub fn run(bed: &Lakebed, seed: u64, flight: Flight, cfg: &ReconConfig) -> BandE
             t: Some(t as f64 * 1e-6),
         })
         .collect();
-    e.track
-        .sort_by(|a, b| a.t.unwrap().total_cmp(&b.t.unwrap()));
-    e.points = pts;
-    e
+    track.sort_by(|a, b| a.t.unwrap().total_cmp(&b.t.unwrap()));
+    Flown {
+        errors: e,
+        points: pts,
+        track,
+    }
 }
 
 /// One line of the report table.

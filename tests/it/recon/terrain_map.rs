@@ -56,25 +56,15 @@ pub struct Row {
 }
 
 pub fn compare(bed: &Lakebed, seed: u64, cfg: &ReconConfig) -> Row {
-    let e = t::run(bed, seed, Flight::default(), cfg);
-    let pts: Vec<DepthPoint> = e
+    let f = t::flown(bed, seed, Flight::default(), cfg);
+    let pts: Vec<DepthPoint> = f
         .points
         .iter()
         .filter(|p| bed.depth(p.x, p.y).is_some())
         .copied()
         .collect();
-    let (mut x0, mut y0, mut x1, mut y1) = (f64::MAX, f64::MAX, f64::MIN, f64::MIN);
-    for p in &pts {
-        (x0, y0, x1, y1) = (x0.min(p.x), y0.min(p.y), x1.max(p.x), y1.max(p.y));
-    }
-    let grid = Grid::new(
-        x0.floor(),
-        y0.floor(),
-        x1.floor() + 1.0,
-        y1.floor() + 1.0,
-        1.0,
-    )
-    .expect("the points' bounding grid");
+    let grid =
+        Grid::covering(pts.iter().map(|p| (p.x, p.y)), 1.0).expect("the points' bounding grid");
     let mut covered = vec![false; grid.len()];
     for p in &pts {
         if let Some((i, j)) = grid.cell_of(p.x, p.y) {
@@ -108,7 +98,7 @@ pub fn compare(bed: &Lakebed, seed: u64, cfg: &ReconConfig) -> Row {
         .collect();
     Row {
         recon: map_score(&pts, grid, &cells, bed),
-        track: map_score(&e.track, grid, &cells, bed),
+        track: map_score(&f.track, grid, &cells, bed),
         truth: map_score(&truth, grid, &cells, bed),
         flat,
     }
