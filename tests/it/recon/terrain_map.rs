@@ -105,9 +105,9 @@ pub fn compare(bed: &Lakebed, seed: u64, cfg: &ReconConfig) -> Row {
 }
 
 /// Map RMSE / flat-guess RMSE and map RMSE / track-only map RMSE the sidescan must beat on
-/// the classes where it adds most, from seeds 1-3 (recon/flat 0.69-0.76 rugged, 0.21-0.30
-/// terraces, 0.42-0.52 mixed; recon/track 0.73-0.80, 0.24-0.37, 0.45-0.55), with room for
-/// another seed.
+/// the classes where it adds most, from seeds 1-3 (recon/flat 0.68-0.81 rugged, 0.20-0.28
+/// terraces, 0.41-0.50 mixed; recon/track 0.72-0.80, 0.22-0.35, 0.44-0.53), with room for
+/// another seed (seed 4, which the test flies: 0.60 / 0.28 / 0.39 and 0.72 / 0.34 / 0.51).
 const MAP_BOUNDS: [(&str, f64, f64); 3] = [
     ("fractal-rugged", 0.85, 0.9),
     ("terraces", 0.4, 0.5),
