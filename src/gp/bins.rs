@@ -95,6 +95,41 @@ impl Bin {
         )
     }
 
+    /// The points with their own noise variance as one precision-weighted observation
+    /// `(x, y, depth, variance)`, the variance multiplied by `share` (≥ 1: the number of
+    /// points one independent error is shared among, see [`Bins::set_error_radius`]); `None`
+    /// when the bin holds none.
+    pub fn own_weighted(&self, share: f64) -> Option<(f64, f64, f64, f64)> {
+        (self.known_w > 0.0).then(|| {
+            let w = self.known_w;
+            (
+                self.known_wx / w,
+                self.known_wy / w,
+                self.known_wz / w,
+                share / w,
+            )
+        })
+    }
+
+    /// The points of the model's noise as their mean `(x, y, depth, variance)` under model
+    /// variance `model_var`; `None` when the bin holds none.
+    pub fn model_mean(&self, model_var: f64) -> Option<(f64, f64, f64, f64)> {
+        (self.model_noise_count > 0).then(|| {
+            let c = self.model_noise_count as f64;
+            (
+                self.model_x / c,
+                self.model_y / c,
+                self.model_z / c,
+                model_var / c,
+            )
+        })
+    }
+
+    /// Points that carry their own noise variance.
+    pub fn own_noise_count(&self) -> u32 {
+        self.count - self.model_noise_count
+    }
+
     /// Mean position of the bin's points, m (NaN when empty).
     pub fn centroid(&self) -> (f64, f64) {
         let c = self.count as f64;
@@ -130,6 +165,8 @@ impl Bin {
 #[derive(Debug, Clone, PartialEq)]
 pub struct Bins {
     size: f64,
+    /// Radius (m) over which own-noise points' errors are correlated; 0 = independent.
+    error_radius: f64,
     bins: BTreeMap<(i64, i64), Bin>,
     /// Bins that received points since the last [`Bins::take_changed`].
     changed: BTreeSet<(i64, i64)>,
@@ -143,6 +180,7 @@ impl Bins {
         assert!(size > 0.0 && size.is_finite(), "bin size must be positive");
         Bins {
             size,
+            error_radius: 0.0,
             bins: BTreeMap::new(),
             changed: BTreeSet::new(),
             points: 0,
@@ -153,6 +191,88 @@ impl Bins {
     /// Bin side, m.
     pub fn size(&self) -> f64 {
         self.size
+    }
+
+    /// Take the errors of points with their own noise variance as correlated within `radius`
+    /// metres (0: independent, the default): a bin's observation then counts its own-noise
+    /// points' errors as shared with every such point in the bins whose centres lie within
+    /// `radius` of its own (see [`Bins::share`]), so a dense swath adds about one independent
+    /// observation per disc of that radius instead of one per point. Without it the map's
+    /// variance over a sidescan swath covered only 3–49 % of its actual error (issue 12).
+    pub fn set_error_radius(&mut self, radius: f64) {
+        self.error_radius = if radius.is_finite() {
+            radius.max(0.0)
+        } else {
+            0.0
+        };
+    }
+
+    /// Number of points an own-noise error in bin `key` is shared among: the own-noise
+    /// points in the bins whose centres lie within the error radius of its centre (its own
+    /// included), at least 1.
+    pub fn share(&self, key: (i64, i64)) -> f64 {
+        if self.error_radius <= 0.0 {
+            return 1.0;
+        }
+        let n: u64 = self
+            .sharing(key)
+            .map(|(_, b)| b.own_noise_count() as u64)
+            .sum();
+        (n as f64).max(1.0)
+    }
+
+    /// The occupied bins whose centres lie within the error radius of bin `key`'s (its own
+    /// included).
+    fn sharing(&self, key: (i64, i64)) -> impl Iterator<Item = (&(i64, i64), &Bin)> + '_ {
+        let rb = self.error_radius / self.size;
+        let r = rb.floor() as i64;
+        (-r..=r).flat_map(move |di| {
+            // Half-width of the disc's row `di`, in bins.
+            let h = (rb * rb - (di * di) as f64).max(0.0).sqrt().floor() as i64;
+            let (i, j) = (key.0 + di, key.1);
+            self.bins.range((i, j - h)..=(i, j + h))
+        })
+    }
+
+    /// `changed` grown by every bin whose [`Bins::share`] a change there alters (those within
+    /// the error radius); `changed` itself when errors are independent.
+    pub fn with_sharing(&self, changed: BTreeSet<(i64, i64)>) -> BTreeSet<(i64, i64)> {
+        if self.error_radius <= 0.0 {
+            return changed;
+        }
+        let mut out = changed.clone();
+        for k in &changed {
+            out.extend(self.sharing(*k).map(|(k, _)| *k));
+        }
+        out
+    }
+
+    /// Whether own-noise errors are taken as correlated (a positive error radius).
+    pub fn correlated(&self) -> bool {
+        self.error_radius > 0.0
+    }
+
+    /// Every bin as its precision-weighted observation ([`Bin::weighted`]), own-noise errors
+    /// independent.
+    pub fn weighted_observations(&self, model_var: f64) -> Vec<(f64, f64, f64, f64)> {
+        self.bins.values().map(|b| b.weighted(model_var)).collect()
+    }
+
+    /// Every bin's own-noise points as one observation each ([`Bin::own_weighted`] with the
+    /// bin's [`Bins::share`]).
+    pub fn own_observations(&self) -> Vec<(f64, f64, f64, f64)> {
+        self.bins
+            .iter()
+            .filter_map(|(k, b)| b.own_weighted(self.share(*k)))
+            .collect()
+    }
+
+    /// Every bin's model-noise points as one observation each ([`Bin::model_mean`]).
+    pub fn model_observations(&self, model_var: f64) -> Vec<(f64, f64, f64, f64)> {
+        self.bins
+            .values()
+            .filter_map(|b| b.model_mean(model_var))
+            .collect()
     }
 
     /// Number of occupied bins.
@@ -206,6 +326,7 @@ impl Bins {
     pub fn coarsened(&self, factor: i64) -> Bins {
         assert!(factor >= 1, "coarsening factor must be at least 1");
         let mut c = Bins::new(self.size * factor as f64);
+        c.error_radius = self.error_radius;
         for (&(i, j), b) in &self.bins {
             let key = (i.div_euclid(factor), j.div_euclid(factor));
             c.bins.entry(key).or_default().merge(b);
@@ -224,8 +345,8 @@ impl Bins {
     /// One observation per bin (see `push_bin`).
     pub fn to_training(&self) -> TrainingSet {
         let mut t = TrainingSet::default();
-        for b in self.bins.values() {
-            push_bin(&mut t, b);
+        for (k, b) in &self.bins {
+            push_bin(&mut t, b, self.share(*k));
         }
         t
     }
@@ -252,7 +373,7 @@ impl Bins {
         }
         for i in i0..=i1 {
             for (k, b) in self.bins.range((i, j0)..=(i, j1)) {
-                push_bin(&mut t, b);
+                push_bin(&mut t, b, self.share(*k));
                 keys.push(*k);
             }
         }
@@ -262,8 +383,8 @@ impl Bins {
     /// [`Bins::to_training`] with each observation's bin key.
     pub fn keyed_training(&self) -> (TrainingSet, Vec<(i64, i64)>) {
         let mut t = TrainingSet::default();
-        for b in self.bins.values() {
-            push_bin(&mut t, b);
+        for (k, b) in &self.bins {
+            push_bin(&mut t, b, self.share(*k));
         }
         (t, self.bins.keys().copied().collect())
     }
@@ -280,16 +401,18 @@ impl Bins {
 /// it stays exact on a plane); points of the model's noise as their plain mean with `σn²/c`,
 /// which learning differentiates through. A bin mixing both (a rare merge of sources) keeps the
 /// plain mean and the exact variance of that mean, because the best weights would need σn.
-fn push_bin(t: &mut TrainingSet, b: &Bin) {
-    if b.model_noise_count == 0 && b.known_w > 0.0 {
-        // No model-noise points: the model variance does not enter `weighted`.
-        let (x, y, z, v) = b.weighted(1.0);
-        t.push([x, y, 0.0], z, 0.0, v);
-        return;
+/// `share`: the own-noise errors' sharing ([`Bins::share`]), which scales their variance.
+fn push_bin(t: &mut TrainingSet, b: &Bin, share: f64) {
+    if b.model_noise_count == 0 {
+        // No model-noise points: the model variance does not enter the weights.
+        if let Some((x, y, z, v)) = b.own_weighted(share) {
+            t.push([x, y, 0.0], z, 0.0, v);
+            return;
+        }
     }
     let (x, y) = b.centroid();
     let (s, f) = b.noise();
-    t.push([x, y, 0.0], b.mean_depth(), s, f);
+    t.push([x, y, 0.0], b.mean_depth(), s, f * share);
 }
 
 #[cfg(test)]
@@ -398,5 +521,50 @@ mod tests {
             assert!((a.noise_fixed[k] - b.noise_fixed[k]).abs() < 1e-12);
         }
         assert_eq!(c.clone().take_changed().len(), c.len());
+    }
+
+    #[test]
+    fn an_error_share_counts_the_own_noise_points_within_the_radius() {
+        let mut b = Bins::new(0.5);
+        let mut pts = Vec::new();
+        for i in 0..400 {
+            let x = (i as f64 * 0.7311) % 9.0 - 4.0;
+            let y = (i as f64 * 0.3172) % 7.0 - 3.0;
+            let mut p = DepthPoint::new(x, y, 10.0);
+            if i % 5 != 0 {
+                p.noise_var = Some(0.04);
+            }
+            b.add(&p);
+            pts.push(p);
+        }
+        assert_eq!(b.share((0, 0)), 1.0, "independent by default");
+        b.set_error_radius(1.3);
+        let centre = |k: (i64, i64)| ((k.0 as f64 + 0.5) * 0.5, (k.1 as f64 + 0.5) * 0.5);
+        for k in [(0, 0), (-7, 3), (5, -5), (2, 1)] {
+            // Brute force: own-noise points whose bin centre lies within 1.3 m of k's.
+            let (cx, cy) = centre(k);
+            let n = pts
+                .iter()
+                .filter(|p| p.noise_var.is_some())
+                .filter(|p| {
+                    let (x, y) = centre(b.key(p.x, p.y));
+                    (x - cx).hypot(y - cy) <= 1.3 + 1e-9
+                })
+                .count();
+            assert_eq!(b.share(k), (n as f64).max(1.0), "bin {k:?}");
+        }
+        // A bin's shared observation: its own points' weighted mean, variance × share.
+        let k = b.key(0.1, 0.1);
+        let bin = b.bins[&k];
+        let (_, _, z, v) = bin.own_weighted(b.share(k)).unwrap();
+        assert!((z - 10.0).abs() < 1e-12);
+        assert!((v - 0.04 / bin.own_noise_count() as f64 * b.share(k)).abs() < 1e-12);
+        // A change touches the shares of the bins around it.
+        let grown = b.with_sharing(std::iter::once(k).collect());
+        assert!(grown.len() > 1 && grown.contains(&k));
+        assert!(grown.iter().all(|g| {
+            let ((x, y), (cx, cy)) = (centre(*g), centre(k));
+            (x - cx).hypot(y - cy) <= 1.3 + 1e-9
+        }));
     }
 }

@@ -42,6 +42,12 @@ pub struct MapConfig {
     /// Side of the finest square bins points are kept in, metres: the map's memory of the
     /// data (re-binning for new hyperparameters starts from these).
     pub bin_size: f64,
+    /// Distance (m) over which the errors of points carrying their own noise variance (the
+    /// sidescan reconstruction's) are correlated: the map takes them as at most one
+    /// independent observation per disc of this radius (or of the shorter length scale, when
+    /// that is smaller), by scaling each bin's noise variance with the number of such points
+    /// around it. 0: their errors are independent.
+    pub point_error_length: f64,
     /// Side of the bins the GP sees, in length scales (the smaller of ℓx, ℓy), rounded down
     /// to a whole multiple of `bin_size` (at least one): binning error grows as (bin/ℓ)², and
     /// larger bins let `neighbours` bins cover the whole neighbourhood.
@@ -96,6 +102,7 @@ impl Default for MapConfig {
             inducing_iterative_max_nodes: 20_000,
             neighbours: 100,
             bin_size: 0.5,
+            point_error_length: 5.0,
             bin_length_scales: 0.25,
             tile_size: 8.0,
             tile_length_scales: 1.0,
@@ -148,6 +155,7 @@ impl MapConfig {
             ));
         }
         pos(self.bin_size, "bin_size")?;
+        crate::validate::non_negative("map.point_error_length", self.point_error_length)?;
         pos(self.bin_length_scales, "bin_length_scales")?;
         pos(self.tile_size, "tile_size")?;
         pos(self.tile_length_scales, "tile_length_scales")?;

@@ -60,6 +60,9 @@ pub struct DepthMap {
     /// The bins the GP sees: `factor` fine bins on a side, merged.
     bins: Bins,
     factor: i64,
+    /// Radius (m) within which own-noise points' errors are taken as one (see
+    /// `map.point_error_length`); 0 = independent.
+    error_radius: f64,
     /// Tiles that received points since the last refresh.
     touched: Vec<bool>,
     all_dirty: bool,
@@ -171,6 +174,13 @@ impl DepthMap {
             }
         };
         let inducing_noise = first.noise_std.powi(2);
+        // Errors correlated over more than a length scale are already one error per length
+        // scale to the GP: the disc never needs to be wider.
+        let error_radius = cfg.point_error_length.min(lmin);
+        let mut fine = Bins::new(cfg.bin_size);
+        fine.set_error_radius(error_radius);
+        let mut bins = Bins::new(cfg.bin_size * factor as f64);
+        bins.set_error_radius(error_radius);
         let prior = CellPrediction {
             a: 0.0,
             w: 1.0,
@@ -191,8 +201,9 @@ impl DepthMap {
             tile,
             ntx,
             nty,
-            fine: Bins::new(cfg.bin_size),
-            bins: Bins::new(cfg.bin_size * factor as f64),
+            fine,
+            bins,
+            error_radius,
             factor,
             touched: vec![false; ntx * nty],
             all_dirty: true,
@@ -267,6 +278,7 @@ impl DepthMap {
     pub fn set_hyper(&mut self, hyper: Hyper, plain: Option<Hyper>) -> Result<(), GpError> {
         let mut m = Self::build(self.grid, hyper, plain, &self.cfg)?;
         m.fine = std::mem::replace(&mut self.fine, Bins::new(1.0));
+        m.fine.set_error_radius(m.error_radius);
         m.bins = m.fine.coarsened(m.factor);
         m.dropped = self.dropped;
         // The raw points are gone: the inducing grid is rebuilt from the finest bins, each as
@@ -275,9 +287,15 @@ impl DepthMap {
         // near-range point says when a noisy far-range point of another line shared its bin:
         // a daemon's map after relearning was 0.4 m RMS off the same map built from the raw
         // points.)
+        // With correlated own-noise errors the grid holds the model-noise points only; the
+        // others join at each refresh (see `refresh_inducing`).
         if let Some(g) = &mut m.inducing {
-            for b in m.fine.iter() {
-                let (x, y, z, var) = b.weighted(m.inducing_noise);
+            let obs = if m.fine.correlated() {
+                m.fine.model_observations(m.inducing_noise)
+            } else {
+                m.fine.weighted_observations(m.inducing_noise)
+            };
+            for (x, y, z, var) in obs {
                 g.add(x, y, z, var);
             }
             m.inducing_dirty = true;
@@ -300,15 +318,18 @@ impl DepthMap {
             }
             let (i, j) = self.fine.key(p.x, p.y);
             self.fine.add_keyed((i, j), p);
-            if let Some(g) = &mut self.inducing {
+            let own_correlated = p.noise_var.is_some() && self.error_radius > 0.0;
+            if let (Some(g), false) = (&mut self.inducing, own_correlated) {
                 g.add(
                     p.x,
                     p.y,
                     p.depth,
                     p.noise_var.unwrap_or(self.inducing_noise),
                 );
-                self.inducing_dirty = true;
             }
+            // Points with correlated errors join the grid from the fine bins at refresh (a
+            // new point changes its neighbours' shares).
+            self.inducing_dirty |= self.inducing.is_some();
             let f = self.factor;
             self.bins.add_keyed((i.div_euclid(f), j.div_euclid(f)), p);
             accepted += 1;
@@ -334,14 +355,17 @@ impl DepthMap {
 
     /// Neighbourhood reach in metres along x and y: a tile's candidates lie within `radius`
     /// length scales (plus its half-diagonal) of its centre, in length-scale units, or
-    /// [`WIDEN`](super::local::WIDEN) times that when its neighbourhood had to widen.
+    /// [`WIDEN`](super::local::WIDEN) times that when its neighbourhood had to widen; plus
+    /// the error radius, over which a new point changes other bins' error shares.
     fn influence_m(&self, wide: bool) -> (f64, f64) {
         let widen = if wide { super::local::WIDEN } else { 1.0 };
         let half_diag = self.tile as f64 * self.grid.res * std::f64::consts::FRAC_1_SQRT_2;
         let reach = |h: &Hyper| {
             let (lx, ly) = (h.length_scales[0], h.length_scales[1]);
             let r = widen * (self.radius + half_diag / lx.min(ly));
-            (r * lx + half_diag, r * ly + half_diag)
+            // A new point also changes the error shares of bins up to `error_radius` away.
+            let e = self.error_radius;
+            (r * lx + half_diag + e, r * ly + half_diag + e)
         };
         let (mut rx, mut ry) = reach(&self.hyper);
         if let Some(p) = &self.plain {
@@ -468,13 +492,26 @@ impl DepthMap {
     /// dense solve, or the iterative one beyond `map.inducing_max_nodes` (the prediction is
     /// global, so every cell is recomputed).
     fn refresh_inducing(&mut self, stats: &mut RefreshStats) -> Result<(), GpError> {
-        let Some(gp) = &self.inducing else {
+        let Some(base) = &self.inducing else {
             return Ok(());
         };
         if !(self.inducing_dirty || self.all_dirty) {
             stats.reused = 1;
             return Ok(());
         }
+        // The grid holds the raw points of independent error; points whose errors are
+        // correlated join it here, one observation per fine bin with its share.
+        let with_own;
+        let gp = if self.fine.correlated() {
+            let mut g = base.clone();
+            for (x, y, z, var) in self.fine.own_observations() {
+                g.add(x, y, z, var);
+            }
+            with_own = g;
+            &with_own
+        } else {
+            base
+        };
         let g = self.grid;
         let xs: Vec<f64> = (0..g.nx).map(|i| g.centre(i, 0).0).collect();
         let ys: Vec<f64> = (0..g.ny).map(|j| g.centre(0, j).1).collect();
@@ -545,7 +582,10 @@ impl DepthMap {
             (None, Some((x0, y0, x1, y1))) if !all => self.bins.keyed_training_in(x0, y0, x1, y1),
             _ => self.bins.keyed_training(),
         };
+        // A bin whose error share changed needs its tiles recomputed as much as one with new
+        // points.
         let changed = self.bins.take_changed();
+        let changed = self.bins.with_sharing(changed);
         let reuse = Reuse {
             keys: &keys,
             changed: &changed,
@@ -1111,6 +1151,142 @@ mod tests {
                 p.y,
                 p.depth
             );
+        }
+    }
+
+    /// Sonar-like points on a flat bed at 10 m whose errors are one smooth random field of
+    /// standard deviation 0.3 m and correlation exp(−r²/2·5²) (random Fourier features), each
+    /// point carrying the field's variance as its own: what a reconstruction's points look like
+    /// to the map, with errors correlated along and across track.
+    fn correlated_points(seed: u64, tracks: &[Line]) -> Vec<DepthPoint> {
+        use rand::{Rng, SeedableRng};
+        use rand_distr::{Distribution, StandardNormal};
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(seed);
+        let (lc, sd, k) = (5.0, 0.3, 64);
+        let waves: Vec<(f64, f64, f64)> = (0..k)
+            .map(|_| {
+                let kx: f64 = StandardNormal.sample(&mut rng);
+                let ky: f64 = StandardNormal.sample(&mut rng);
+                (
+                    kx / lc,
+                    ky / lc,
+                    rng.random_range(0.0..std::f64::consts::TAU),
+                )
+            })
+            .collect();
+        let amp = sd * (2.0 / k as f64).sqrt();
+        let field = |x: f64, y: f64| -> f64 {
+            waves
+                .iter()
+                .map(|&(kx, ky, ph)| amp * (kx * x + ky * y + ph).cos())
+                .sum()
+        };
+        let swath = Sampling {
+            half_width: 10.0,
+            ping_spacing: 0.3,
+            sample_spacing: 0.3,
+            noise_std: 0.0,
+        };
+        sonar_points(&Lakebed::Flat { depth: 10.0 }, tracks, &swath, seed)
+            .into_iter()
+            .map(|p| DepthPoint {
+                depth: p.depth + field(p.x, p.y),
+                noise_var: Some(sd * sd),
+                ..p
+            })
+            .collect()
+    }
+
+    type Line = ((f64, f64), (f64, f64));
+
+    /// Share of the swath's cells whose map error lies within 2σ, and the map's RMSE there.
+    fn coverage(m: &DepthMap, grid: &Grid, ylo: f64, yhi: f64) -> (f64, f64) {
+        let (mut inside, mut n, mut ss) = (0usize, 0usize, 0.0);
+        for k in 0..grid.len() {
+            let (_, y) = grid.centre_of(k);
+            if y < ylo || y > yhi {
+                continue;
+            }
+            let e = m.map().depth[k] - 10.0;
+            ss += e * e;
+            inside += (e.abs() <= 2.0 * m.map().variance[k].sqrt()) as usize;
+            n += 1;
+        }
+        (inside as f64 / n as f64, (ss / n as f64).sqrt())
+    }
+
+    #[test]
+    fn correlated_point_errors_keep_the_map_variance_honest() {
+        // Independent errors would let ~20 points per m² average a 0.3 m error away: the
+        // map's σ over the swath would be centimetres against decimetres of actual error.
+        let grid = Grid::new(0.0, 0.0, 80.0, 40.0, 1.0).unwrap();
+        let h = Hyper::new(1.0, 0.05, vec![8.0, 8.0]);
+        let tracks = [((0.0, 20.0), (80.0, 20.0))];
+        for method in [MapMethod::Inducing, MapMethod::Local] {
+            let run = |len: f64| {
+                let c = MapConfig {
+                    method,
+                    point_error_length: len,
+                    ..MapConfig::default()
+                };
+                let (mut inside, mut rmse) = (0.0, 0.0);
+                let seeds = 6;
+                for seed in 0..seeds {
+                    let mut m = DepthMap::new(grid, h.clone(), &c).unwrap();
+                    m.insert(&correlated_points(seed, &tracks));
+                    m.refresh().unwrap();
+                    let (i, r) = coverage(&m, &grid, 12.0, 28.0);
+                    inside += i / seeds as f64;
+                    rmse += r / seeds as f64;
+                }
+                (inside, rmse)
+            };
+            let (honest, rmse) = run(5.0);
+            let (independent, rmse_independent) = run(0.0);
+            assert!(
+                honest >= 0.85 && independent <= 0.5,
+                "{method:?}: in 2σ {honest:.2} with the error length, {independent:.2} without"
+            );
+            // The mean is no worse for it.
+            assert!(
+                rmse <= 1.05 * rmse_independent,
+                "{method:?}: RMSE {rmse:.3} vs {rmse_independent:.3}"
+            );
+        }
+    }
+
+    #[test]
+    fn with_correlated_errors_an_incremental_refresh_equals_a_full_recompute() {
+        // A new line changes the error shares of bins it did not touch: the tiles that see
+        // them are recomputed (local), the grid re-conditioned (inducing).
+        // (ℓ 6 m keeps the inducing grid to one dense solve: the iterative one warm-starts.)
+        let grid = Grid::new(0.0, 0.0, 80.0, 40.0, 1.0).unwrap();
+        let a = correlated_points(1, &[((0.0, 10.0), (80.0, 10.0))]);
+        let b = correlated_points(2, &[((40.0, 14.0), (70.0, 14.0))]);
+        for (c, l) in [(cfg(), 3.0), (inducing_cfg(), 6.0)] {
+            let h = Hyper::new(1.0, 0.05, vec![l, l]);
+            let mut inc = DepthMap::new(grid, h.clone(), &c).unwrap();
+            inc.insert(&a);
+            inc.refresh().unwrap();
+            inc.insert(&b);
+            inc.refresh().unwrap();
+            let mut full = DepthMap::new(grid, h.clone(), &c).unwrap();
+            full.insert(&a);
+            full.insert(&b);
+            full.refresh().unwrap();
+            for k in 0..grid.len() {
+                let (d, v) = (inc.map().depth[k], inc.map().variance[k]);
+                assert!(
+                    (d - full.map().depth[k]).abs() < 1e-9,
+                    "{:?} depth {k}",
+                    c.method
+                );
+                assert!(
+                    (v - full.map().variance[k]).abs() < 1e-12,
+                    "{:?} var {k}",
+                    c.method
+                );
+            }
         }
     }
 }

@@ -23,13 +23,20 @@ pub struct MapScore {
     pub in2: f64,
 }
 
-/// Map `points` on `grid` as `bathyplan map` does ([`build_map`]), score it on `cells` (indices into `grid`).
-pub fn map_score(points: &[DepthPoint], grid: Grid, cells: &[usize], bed: &Lakebed) -> MapScore {
+/// Map `points` on `grid` as `bathyplan map` does ([`build_map`]) with map settings `mc`,
+/// score it on `cells` (indices into `grid`).
+pub fn map_score(
+    points: &[DepthPoint],
+    grid: Grid,
+    cells: &[usize],
+    bed: &Lakebed,
+    mc: &MapConfig,
+) -> MapScore {
     let req = MapRequest {
         seed: 1,
         ..MapRequest::default()
     };
-    let built = build_map(points, grid, &req, &MapConfig::default()).expect("the map builds");
+    let built = build_map(points, grid, &req, mc).expect("the map builds");
     let map = &built.map;
     let (mut ss, mut inside) = (0.0, 0usize);
     for &k in cells {
@@ -49,6 +56,8 @@ pub fn map_score(points: &[DepthPoint], grid: Grid, cells: &[usize], bed: &Lakeb
 /// One bed and seed flown and mapped three ways.
 pub struct Row {
     pub recon: MapScore,
+    /// The same points with their errors taken as independent (`map.point_error_length = 0`).
+    pub recon_independent: MapScore,
     pub track: MapScore,
     pub truth: MapScore,
     /// RMSE of the best flat guess (the true mean depth over the covered cells), m.
@@ -96,10 +105,16 @@ pub fn compare(bed: &Lakebed, seed: u64, cfg: &ReconConfig) -> Row {
             ..*p
         })
         .collect();
+    let mc = MapConfig::default();
+    let independent = MapConfig {
+        point_error_length: 0.0,
+        ..MapConfig::default()
+    };
     Row {
-        recon: map_score(&pts, grid, &cells, bed),
-        track: map_score(&f.track, grid, &cells, bed),
-        truth: map_score(&truth, grid, &cells, bed),
+        recon: map_score(&pts, grid, &cells, bed, &mc),
+        recon_independent: map_score(&pts, grid, &cells, bed, &independent),
+        track: map_score(&f.track, grid, &cells, bed, &mc),
+        truth: map_score(&truth, grid, &cells, bed, &mc),
         flat,
     }
 }
@@ -153,16 +168,24 @@ fn the_map_from_sidescan_beats_the_flat_guess_and_the_nadir_track_alone() {
 #[ignore]
 fn terrain_map_report() {
     let cfg = ReconConfig::default();
-    println!("bed               map RMSE (m) / in 2σ: recon points | nadir track only | true depths | flat guess");
-    for name in bathyplan::terrain::NAMES {
+    println!(
+        "bed               map RMSE (m) / in 2σ: recon points | same, errors independent | \
+         nadir track only | true depths | flat guess"
+    );
+    // MAP_BEDS=a,b: only those classes.
+    let only = std::env::var("MAP_BEDS").ok();
+    let wanted = |n: &str| only.as_ref().is_none_or(|o| o.split(',').any(|b| b == n));
+    for name in bathyplan::terrain::NAMES.iter().filter(|n| wanted(n)) {
         for seed in [1u64, 2, 3] {
             let bed = bathyplan::terrain::named(name, seed).unwrap();
             let t0 = std::time::Instant::now();
             let r = compare(&bed, seed, &cfg);
             println!(
-                "{name:<14} s{seed} {:5.2}/{:3.0}% | {:5.2}/{:3.0}% | {:5.2}/{:3.0}% | {:5.2}   ({:.1} s)",
+                "{name:<14} s{seed} {:5.2}/{:3.0}% | {:5.2}/{:3.0}% | {:5.2}/{:3.0}% | {:5.2}/{:3.0}% | {:5.2}   ({:.1} s)",
                 r.recon.rmse,
                 100.0 * r.recon.in2,
+                r.recon_independent.rmse,
+                100.0 * r.recon_independent.in2,
                 r.track.rmse,
                 100.0 * r.track.in2,
                 r.truth.rmse,
