@@ -137,7 +137,18 @@ fn exact_map(
     mc: &MapConfig,
 ) -> Result<(GridMap, Hyper), BuildError> {
     let (fixed, seed) = (req.fixed.clone(), req.seed);
-    let data = TrainingSet::from_points(points);
+    let raw = TrainingSet::from_points(points);
+    // As the binned map does: errors shared within the error length, or the shorter length
+    // scale.
+    let shared = |hs: &[&Hyper]| {
+        let mut d = raw.clone();
+        let l = hs
+            .iter()
+            .flat_map(|h| h.length_scales[..2].iter())
+            .fold(f64::INFINITY, |a, &b| a.min(b));
+        d.share_errors(mc.point_error_length.min(l));
+        d
+    };
     let cells: Vec<[f64; 3]> = (0..grid.len())
         .map(|k| {
             let (x, y) = grid.centre_of(k);
@@ -151,9 +162,13 @@ fn exact_map(
         }
         Some(h) => (h, None),
         None => learn_hyper(points, mc, seed, augmented, |p| {
-            let gp = ExactGp::fit(p, &data)?;
+            let gp = ExactGp::fit(p, &shared(&[p]))?;
             Ok(Box::new(move |x, y| gp.predict_mean(&[[x, y, 0.0]])[0]))
         })?,
+    };
+    let data = match &plain {
+        Some(p) => shared(&[p, &hyper]),
+        None => shared(&[&hyper]),
     };
     let (depth, variance) = match &plain {
         None => ExactGp::fit(&hyper, &data)?.predict(&cells),
@@ -178,4 +193,47 @@ fn exact_map(
         },
         hyper,
     ))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_exact_gp_shares_correlated_errors_as_the_binned_map_does() {
+        // One swath of own-noise points on a plane: the exact GP on the raw points and the
+        // binned map must agree on the variance the shared errors leave, which is far above
+        // what independent errors would leave.
+        let grid = Grid::new(0.0, 0.0, 40.0, 20.0, 1.0).unwrap();
+        let pts: Vec<DepthPoint> = (0..60)
+            .flat_map(|i| {
+                (0..40).map(move |j| {
+                    let (x, y) = (5.0 + 0.5 * i as f64, 5.0 + 0.25 * j as f64);
+                    let e = 0.1 * ((i * 7 + j * 3) % 5) as f64 - 0.2;
+                    DepthPoint {
+                        noise_var: Some(0.04),
+                        ..DepthPoint::new(x, y, 10.0 + 0.05 * x + e)
+                    }
+                })
+            })
+            .collect();
+        let req = |exact| MapRequest {
+            fixed: Some(Hyper::new(1.0, 0.05, vec![6.0, 6.0])),
+            exact,
+            ..MapRequest::default()
+        };
+        let mc = MapConfig::default();
+        let independent = MapConfig {
+            point_error_length: 0.0,
+            ..MapConfig::default()
+        };
+        let exact = build_map(&pts, grid, &req(true), &mc).unwrap().map;
+        let binned = build_map(&pts, grid, &req(false), &mc).unwrap().map;
+        let exact_ind = build_map(&pts, grid, &req(true), &independent).unwrap().map;
+        let k = grid.index(20, 10); // inside the swath
+        let (ve, vb, vi) = (exact.variance[k], binned.variance[k], exact_ind.variance[k]);
+        assert!((vb / ve - 1.0).abs() < 0.3, "binned {vb} vs exact {ve}");
+        assert!(ve > 10.0 * vi, "shared {ve} vs independent {vi}");
+        assert!((exact.depth[k] - binned.depth[k]).abs() < 0.05);
+    }
 }

@@ -52,6 +52,49 @@ impl TrainingSet {
         t
     }
 
+    /// The observations with their own noise variance (scale 0) share their errors with every
+    /// such observation within `radius` metres (see `map.point_error_length`): each one's
+    /// variance is multiplied by their number (itself included), so a dense cluster counts as
+    /// about one independent observation. `radius` 0 leaves the set as it is.
+    pub fn share_errors(&mut self, radius: f64) {
+        if !(radius > 0.0 && radius.is_finite()) {
+            return;
+        }
+        let own: Vec<usize> = (0..self.len())
+            .filter(|&i| self.noise_scale[i] == 0.0 && self.noise_fixed[i] > 0.0)
+            .collect();
+        let cell = |p: &InputPoint| {
+            (
+                (p[0] / radius).floor() as i64,
+                (p[1] / radius).floor() as i64,
+            )
+        };
+        let mut cells: std::collections::HashMap<(i64, i64), Vec<usize>> = Default::default();
+        for &i in &own {
+            cells.entry(cell(&self.inputs[i])).or_default().push(i);
+        }
+        let r2 = radius * radius;
+        let counts: Vec<f64> = own
+            .iter()
+            .map(|&i| {
+                let (p, (ci, cj)) = (self.inputs[i], cell(&self.inputs[i]));
+                let mut n = 0usize;
+                for di in -1..=1 {
+                    for dj in -1..=1 {
+                        for &j in cells.get(&(ci + di, cj + dj)).into_iter().flatten() {
+                            let q = self.inputs[j];
+                            n += ((p[0] - q[0]).powi(2) + (p[1] - q[1]).powi(2) <= r2) as usize;
+                        }
+                    }
+                }
+                n as f64
+            })
+            .collect();
+        for (&i, n) in own.iter().zip(counts) {
+            self.noise_fixed[i] *= n.max(1.0);
+        }
+    }
+
     /// Noise variance of observation `i` under noise std `noise_std`.
     #[inline]
     pub fn noise_var(&self, i: usize, noise_std: f64) -> f64 {
@@ -100,5 +143,48 @@ impl TrainingSet {
             return Err(super::GpError::NonFinite("noise variances"));
         }
         Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn shared_errors_scale_own_noise_by_the_own_noise_points_within_the_radius() {
+        let mut t = TrainingSet::default();
+        for i in 0..300 {
+            let (x, y) = ((i as f64 * 0.713) % 12.0, (i as f64 * 0.291) % 8.0);
+            if i % 4 == 0 {
+                t.push([x, y, 0.0], 10.0, 1.0, 0.0); // the model's noise: untouched
+            } else {
+                t.push([x, y, 0.0], 10.0, 0.0, 0.01 * (1 + i % 3) as f64);
+            }
+        }
+        let before = t.clone();
+        t.share_errors(0.0);
+        assert_eq!(t, before, "radius 0: independent");
+        t.share_errors(1.7);
+        for i in 0..t.len() {
+            if before.noise_scale[i] != 0.0 {
+                assert_eq!((t.noise_scale[i], t.noise_fixed[i]), (1.0, 0.0));
+                continue;
+            }
+            let p = before.inputs[i];
+            let n = (0..before.len())
+                .filter(|&j| before.noise_scale[j] == 0.0)
+                .filter(|&j| {
+                    let q = before.inputs[j];
+                    (p[0] - q[0]).hypot(p[1] - q[1]) <= 1.7
+                })
+                .count();
+            assert!(n >= 1);
+            let want = before.noise_fixed[i] * n as f64;
+            assert!(
+                (t.noise_fixed[i] - want).abs() < 1e-12,
+                "{i}: {} vs {want}",
+                t.noise_fixed[i]
+            );
+        }
     }
 }
