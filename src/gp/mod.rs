@@ -3,7 +3,10 @@
 //!
 //! Conventions: squared-exponential kernel with one length scale per input
 //! dimension, inputs `(x, y)` or `(x, y, z̄)`; constant prior mean = mean of the training
-//! depths; variances are of the latent depth (no observation noise added), m².
+//! depths; variances are of the latent depth (no observation noise added), m². Points with
+//! their own noise variance (the sidescan reconstruction's) have errors correlated over metres:
+//! the map takes them as shared within `map.point_error_length` ([`bins::Bins::share`],
+//! [`TrainingSet::share_errors`]), not as independent soundings.
 
 pub mod bins;
 pub mod build;

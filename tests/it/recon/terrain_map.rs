@@ -2,7 +2,8 @@
 //! against the true bed, beside what a user would have without the sidescan. Per bed, the
 //! same map pipeline (plain hyperparameters learned from the points, `DepthMap` with the
 //! default config, 1 m cells) fed with
-//! - the reconstruction's points (each with its own `noise_var`),
+//! - the reconstruction's points (each with its own `noise_var`; their errors shared over
+//!   `map.point_error_length`, and, for comparison, taken as independent),
 //! - the vehicle's nadir track only (the DVL altitude below each ping: no sidescan at all),
 //! - the true depths at the reconstruction's points (what a perfect depth source would give),
 //!
@@ -120,14 +121,18 @@ pub fn compare(bed: &Lakebed, seed: u64, cfg: &ReconConfig) -> Row {
 }
 
 /// Map RMSE / flat-guess RMSE and map RMSE / track-only map RMSE the sidescan must beat on
-/// the classes where it adds most, from seeds 1-3 (recon/flat 0.68-0.81 rugged, 0.20-0.28
-/// terraces, 0.41-0.50 mixed; recon/track 0.72-0.80, 0.22-0.35, 0.44-0.53), with room for
-/// another seed (seed 4, which the test flies: 0.60 / 0.28 / 0.39 and 0.72 / 0.34 / 0.51).
+/// the classes where it adds most, from seeds 1-3 (recon/flat 0.59-0.76 rugged, 0.18-0.30
+/// terraces, 0.40-0.53 mixed; recon/track 0.63-0.75, 0.24-0.37, 0.44-0.55), with room for
+/// another seed (seed 4, which the test flies: 0.54 / 0.35 / 0.35 and 0.64 / 0.43 / 0.46).
 const MAP_BOUNDS: [(&str, f64, f64); 3] = [
     ("fractal-rugged", 0.85, 0.9),
     ("terraces", 0.4, 0.5),
     ("mixed", 0.65, 0.7),
 ];
+
+/// The map's 2σ must cover most of its error (seeds 1-3: 81-97 %; seed 4: 81-93 %; 4-11 %
+/// when the points' errors are taken as independent).
+const MIN_IN_2SIGMA: f64 = 0.7;
 
 #[test]
 fn the_map_from_sidescan_beats_the_flat_guess_and_the_nadir_track_alone() {
@@ -138,8 +143,15 @@ fn the_map_from_sidescan_beats_the_flat_guess_and_the_nadir_track_alone() {
         let bed = bathyplan::terrain::named(name, seed).unwrap();
         let r = compare(&bed, seed, &cfg);
         println!(
-            "{name}: map {:.2} m, flat {:.2} m, track only {:.2} m, true depths {:.2} m",
-            r.recon.rmse, r.flat, r.track.rmse, r.truth.rmse
+            "{name}: map {:.2} m ({:.0} % in 2σ; errors independent: {:.2} m, {:.0} %), flat {:.2} m, \
+             track only {:.2} m, true depths {:.2} m",
+            r.recon.rmse,
+            100.0 * r.recon.in2,
+            r.recon_independent.rmse,
+            100.0 * r.recon_independent.in2,
+            r.flat,
+            r.track.rmse,
+            r.truth.rmse
         );
         assert!(
             r.recon.rmse <= vs_flat * r.flat,
@@ -152,6 +164,11 @@ fn the_map_from_sidescan_beats_the_flat_guess_and_the_nadir_track_alone() {
             "{name}: {:.2} vs track {:.2}",
             r.recon.rmse,
             r.track.rmse
+        );
+        assert!(
+            r.recon.in2 >= MIN_IN_2SIGMA,
+            "{name}: the map's 2σ covers {:.0} % of its error",
+            100.0 * r.recon.in2
         );
         // The true depths at the same points map the bed almost exactly: what is left is the
         // depth source's.
