@@ -605,3 +605,63 @@ fn iver2_far_range_variants() {
     assert!(far["fb 0 + per side"].abs() < 0.5 * d, "{far:?}");
     assert!(far["albedo_highpass 0"].abs() > d, "{far:?}");
 }
+
+/// Analysis (run by hand): the Iver2 far range under `DIAG_CFG` (recon keys as TOML, `,` for
+/// new lines, as `terrain_diag`): median depth − nadir and the points' median σ by band.
+#[test]
+#[ignore]
+fn iver2_diag() {
+    let Some(pings) = iver2_pings() else { return };
+    let frame = LocalFrame::new(LatLon::new(48.44545, -68.827935));
+    let cfg: ReconConfig = toml::from_str(
+        &std::env::var("DIAG_CFG")
+            .unwrap_or_default()
+            .replace(',', "\n"),
+    )
+    .expect("DIAG_CFG: recon keys as TOML");
+    let mut r = Reconstructor::new(cfg, frame);
+    let mut pts = Vec::new();
+    let mut nadir = std::collections::HashMap::new();
+    let t0 = std::time::Instant::now();
+    for ping in &pings {
+        if let Some(pose) = r.pose_from_ping(ping) {
+            nadir.insert(ping.t_us, (pose.depth + pose.altitude.unwrap(), pose));
+            r.push_ping_into(ping, &pose, &[], &mut pts);
+        }
+    }
+    r.finish(&mut pts);
+    let secs = t0.elapsed().as_secs_f64();
+    let mut bands: [Vec<(f64, f64)>; 5] = Default::default();
+    for p in &pts {
+        let key = (p.t.unwrap() * 1e6).round() as u64;
+        let Some(&(z0, pose)) = nadir.get(&key).or_else(|| nadir.get(&(key + 1))) else {
+            continue;
+        };
+        let (sh, ch) = pose.heading.to_radians().sin_cos();
+        let across = ((p.x - pose.x) * ch - (p.y - pose.y) * sh).abs();
+        if let Some(b) = [5.0, 10.0, 15.0, 20.0, 30.0]
+            .iter()
+            .position(|&hi| across < hi)
+        {
+            bands[b].push((p.depth - z0, p.noise_var.unwrap().sqrt()));
+        }
+    }
+    let mut row = String::new();
+    for v in bands.iter_mut() {
+        v.sort_by(|a, b| a.0.total_cmp(&b.0));
+        let med = v.get(v.len() / 2).map_or(f64::NAN, |x| x.0);
+        let mut s: Vec<f64> = v.iter().map(|x| x.1).collect();
+        s.sort_by(f64::total_cmp);
+        let sig = s.get(s.len() / 2).copied().unwrap_or(f64::NAN);
+        row += &format!(
+            " {med:+.2}/{sig:.2}{}",
+            if med.abs() > sig { "!" } else { "" }
+        );
+    }
+    eprintln!(
+        "iver2 diag median/σ by band:{row}  ({} points, {:.2} s, {:.0} pings/s)",
+        pts.len(),
+        secs,
+        pings.len() as f64 / secs
+    );
+}

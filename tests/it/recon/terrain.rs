@@ -557,12 +557,15 @@ fn terrain_diag() {
     )
     .expect("DIAG_CFG: recon keys as TOML");
     let quiet = std::env::var("DIAG_QUIET").is_ok();
+    // `DIAG_NODVL`: flown without the DVL's beams as anchors.
+    let dvl = std::env::var("DIAG_NODVL").is_err();
     let names: Vec<String> = std::env::var("DIAG_BEDS")
         .map(|v| v.split(',').map(str::to_string).collect())
         .unwrap_or_else(|_| terrain::NAMES.iter().map(|s| s.to_string()).collect());
     let names: Vec<&str> = names.iter().map(String::as_str).collect();
     let flight = Flight {
         quiet,
+        dvl,
         ..Flight::default()
     };
     let res = sweep(&names, &[1, 2, 3], flight, &cfg);
