@@ -31,7 +31,8 @@ pub struct ReconConfig {
     pub nadir_cone_deg: f64,
     /// Prior spread (1σ) of bed slopes, degrees: the shading-derived slope is shrunk toward
     /// flat by `prior / (prior + noise)`, the noise of the shading ratio (measured from the
-    /// data) times tan β — strong near nadir, weak far out.
+    /// data) times tan β — strong near nadir, weak far out; before any DVL anchor, plus the
+    /// slope's model error from the depression it was inverted at (as the fusion weighs it).
     pub slope_prior_deg: f64,
     /// The depression at which a sample is inverted follows the profile being integrated,
     /// but only within this fraction of the nadir-anchor depth of the flat bed (bounded

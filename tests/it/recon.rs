@@ -305,7 +305,10 @@ fn iver2_nadir_matches_depth_plus_altitude_and_depths_are_plausible() {
         // 0.60 / 0.94 / 1.21 / 1.36 / 1.66 m (recon3; was 0.56 / 0.85 / 1.01 / 1.01 / 1.06):
         // the far range of the real log still reads shallow, beyond its own σ at 20–30 m
         // (issue 12, not solved without DVL anchors; `iver2_far_range_variants` shows
-        // which settings move it).
+        // which settings move it). recon9a, the shrink of the shading-only profile weighing
+        // the slopes' model error: +0.05 / −0.14 / −0.83 / −1.03 / −1.29 m against σ 0.57 /
+        // 0.88 / 1.11 / 1.23 / 1.45 m, every band within its σ (was −1.33 / −1.87 against
+        // 1.27 / 1.51 at 15–30 m).
         if b <= 1 {
             assert!(med.abs() <= 2.0 * s + 0.5, "{trend}");
         }

@@ -30,6 +30,9 @@ struct Pass<'a> {
     prior_var: f64,
     qnoise: f64,
     corr: f64,
+    /// The Wiener shrink weighs the slopes' model error too (no DVL anchor yet: see
+    /// [`Pass::new`]).
+    shrink_model: bool,
     albedo_var: f64,
     albedo_white: f64,
     /// Depression-feedback bounds of `v` (low, high).
@@ -91,6 +94,16 @@ impl<'a> Pass<'a> {
                 0.0
             },
             corr: cfg.smooth_samples as f64,
+            // Without DVL anchors the points are this profile (see `invert`), not the
+            // fusion's, so only the shrink can weigh the error the fusion would give each
+            // slope besides its speckle: the model error of the depression it was inverted
+            // at. With anchors the fusion weighs it, and this profile is the linearised
+            // pass the gain is calibrated on: more shrink there is paid for with a steeper
+            // gain on the fusion's unshrunk slopes (recon9a: the model error in this shrink
+            // with anchors too took plane-15's 20–30 m bias from +0.19 to +0.29 m, past its
+            // bound, and mixed from 0.63 to 0.66 × the flat guess; a threefold speckle noise
+            // in the calibration passes alone, plane-15's to +0.56 m).
+            shrink_model: !r.dvl_seen,
             albedo_var,
             albedo_white: albedo_var * 2.0 * cfg.albedo_length,
             // max/min, not clamp: fuzzed geometry (a negative range start) must not panic.
@@ -162,11 +175,25 @@ impl<'a> Pass<'a> {
                     let tan_b = sin_b / cos_b.max(1e-9);
                     // Steepest facing slope: α ≤ 88° − β.
                     let tan_face = face_limit(tan_b);
+                    // Model error: the sample was inverted at the depression of `v_ref`,
+                    // the bed may lie elsewhere by δv — the profile's own departure beyond
+                    // the feedback bound, and the local relief the prior expects at this
+                    // range — and a depression error δv reads as a slope error of about
+                    // (1 + γ)·δv/u: 1 from cos θ ≈ sin β, γ the learned pattern's log-slope
+                    // in sin β (the same error a point too high feeds back, see
+                    // `depression_feedback`).
+                    let gam = self.pat.log_slope(key).clamp(-3.0, 3.0);
+                    let uu = u.max(g.dr);
+                    let dv2 =
+                        (v - v_ref).powi(2) + 2.0 * self.relief.slope_var * self.relief.length * uu;
+                    m_model = (1.0 + gam).powi(2) * dv2 / (uu * uu);
                     // Shrink toward flat by the Wiener factor: the shading noise in tan α
-                    // is σq·tan β, ruinous near nadir, mild far out.
+                    // is σq·tan β, ruinous near nadir, mild far out (and, without anchors,
+                    // the model error on top).
+                    let model = if self.shrink_model { m_model } else { 0.0 };
                     let (pv, nv) = (
                         self.prior_var,
-                        (self.qnoise + self.albedo_var) * tan_b * tan_b,
+                        (self.qnoise + self.albedo_var) * tan_b * tan_b + model,
                     );
                     let wf = pv / (pv + nv);
                     let t_raw = slope_from_shading(
@@ -184,18 +211,6 @@ impl<'a> Pass<'a> {
                     m_slope = -t_raw;
                     m_var = self.qnoise * self.corr * tan_b * tan_b;
                     m_tan2 = tan_b * tan_b;
-                    // Model error: the sample was inverted at the depression of `v_ref`,
-                    // the bed may lie elsewhere by δv — the profile's own departure beyond
-                    // the feedback bound, and the local relief the prior expects at this
-                    // range — and a depression error δv reads as a slope error of about
-                    // (1 + γ)·δv/u: 1 from cos θ ≈ sin β, γ the learned pattern's log-slope
-                    // in sin β (the same error a point too high feeds back, see
-                    // `depression_feedback`).
-                    let gam = self.pat.log_slope(key).clamp(-3.0, 3.0);
-                    let uu = u.max(g.dr);
-                    let dv2 =
-                        (v - v_ref).powi(2) + 2.0 * self.relief.slope_var * self.relief.length * uu;
-                    m_model = (1.0 + gam).powi(2) * dv2 / (uu * uu);
                     self.gain2 = (1.0 + gam).powi(2);
                     if self.u_shading.is_nan() {
                         self.u_shading = u;
