@@ -305,7 +305,10 @@ fn iver2_nadir_matches_depth_plus_altitude_and_depths_are_plausible() {
         // 0.60 / 0.94 / 1.21 / 1.36 / 1.66 m (recon3; was 0.56 / 0.85 / 1.01 / 1.01 / 1.06):
         // the far range of the real log still reads shallow, beyond its own σ at 20–30 m
         // (issue 12, not solved without DVL anchors; `iver2_far_range_variants` shows
-        // which settings move it).
+        // which settings move it). recon9a, the shrink of the shading-only profile weighing
+        // the slopes' model error: +0.05 / −0.14 / −0.83 / −1.03 / −1.29 m against σ 0.57 /
+        // 0.88 / 1.11 / 1.23 / 1.45 m, every band within its σ (was −1.33 / −1.87 against
+        // 1.27 / 1.51 at 15–30 m).
         if b <= 1 {
             assert!(med.abs() <= 2.0 * s + 0.5, "{trend}");
         }
@@ -604,4 +607,64 @@ fn iver2_far_range_variants() {
     assert!(far["per-side pattern"].abs() < 0.7 * d, "{far:?}");
     assert!(far["fb 0 + per side"].abs() < 0.5 * d, "{far:?}");
     assert!(far["albedo_highpass 0"].abs() > d, "{far:?}");
+}
+
+/// Analysis (run by hand): the Iver2 far range under `DIAG_CFG` (recon keys as TOML, `,` for
+/// new lines, as `terrain_diag`): median depth − nadir and the points' median σ by band.
+#[test]
+#[ignore]
+fn iver2_diag() {
+    let Some(pings) = iver2_pings() else { return };
+    let frame = LocalFrame::new(LatLon::new(48.44545, -68.827935));
+    let cfg: ReconConfig = toml::from_str(
+        &std::env::var("DIAG_CFG")
+            .unwrap_or_default()
+            .replace(',', "\n"),
+    )
+    .expect("DIAG_CFG: recon keys as TOML");
+    let mut r = Reconstructor::new(cfg, frame);
+    let mut pts = Vec::new();
+    let mut nadir = std::collections::HashMap::new();
+    let t0 = std::time::Instant::now();
+    for ping in &pings {
+        if let Some(pose) = r.pose_from_ping(ping) {
+            nadir.insert(ping.t_us, (pose.depth + pose.altitude.unwrap(), pose));
+            r.push_ping_into(ping, &pose, &[], &mut pts);
+        }
+    }
+    r.finish(&mut pts);
+    let secs = t0.elapsed().as_secs_f64();
+    let mut bands: [Vec<(f64, f64)>; 5] = Default::default();
+    for p in &pts {
+        let key = (p.t.unwrap() * 1e6).round() as u64;
+        let Some(&(z0, pose)) = nadir.get(&key).or_else(|| nadir.get(&(key + 1))) else {
+            continue;
+        };
+        let (sh, ch) = pose.heading.to_radians().sin_cos();
+        let across = ((p.x - pose.x) * ch - (p.y - pose.y) * sh).abs();
+        if let Some(b) = [5.0, 10.0, 15.0, 20.0, 30.0]
+            .iter()
+            .position(|&hi| across < hi)
+        {
+            bands[b].push((p.depth - z0, p.noise_var.unwrap().sqrt()));
+        }
+    }
+    let mut row = String::new();
+    for v in bands.iter_mut() {
+        v.sort_by(|a, b| a.0.total_cmp(&b.0));
+        let med = v.get(v.len() / 2).map_or(f64::NAN, |x| x.0);
+        let mut s: Vec<f64> = v.iter().map(|x| x.1).collect();
+        s.sort_by(f64::total_cmp);
+        let sig = s.get(s.len() / 2).copied().unwrap_or(f64::NAN);
+        row += &format!(
+            " {med:+.2}/{sig:.2}{}",
+            if med.abs() > sig { "!" } else { "" }
+        );
+    }
+    eprintln!(
+        "iver2 diag median/σ by band:{row}  ({} points, {:.2} s, {:.0} pings/s)",
+        pts.len(),
+        secs,
+        pings.len() as f64 / secs
+    );
 }
