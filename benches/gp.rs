@@ -91,6 +91,40 @@ fn benches(c: &mut Criterion) {
             },
         );
     }
+    // The same points as a reconstruction's (each with its own noise variance): errors shared
+    // within map.point_error_length (the default) or independent.
+    let own: Vec<_> = pts
+        .iter()
+        .map(|p| bathyplan::points::DepthPoint {
+            noise_var: Some(0.0025),
+            ..*p
+        })
+        .collect();
+    let independent = MapConfig {
+        point_error_length: 0.0,
+        ..cfg.clone()
+    };
+    let shared_local = MapConfig {
+        point_error_length: cfg.point_error_length,
+        ..local.clone()
+    };
+    for (name, c) in [
+        ("shared", &cfg),
+        ("independent", &independent),
+        ("shared_local", &shared_local),
+    ] {
+        cpu_figure(
+            &format!("map_5000_cells_from_20k_own_noise_points_{name}"),
+            7,
+            || (),
+            |_| {
+                let mut m = DepthMap::new(grid, hyper(), c).unwrap();
+                m.insert(&own);
+                m.refresh().unwrap();
+                m.total_variance()
+            },
+        );
+    }
     c.bench_function("map_5000_cells_from_20k_points", |b| {
         b.iter(|| {
             let mut m = DepthMap::new(grid, hyper(), &cfg).unwrap();

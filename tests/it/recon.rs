@@ -182,8 +182,8 @@ fn reconstruct_and_score(bed: &Lakebed, cfg: &ReconConfig) -> Score {
 #[test]
 fn synthetic_beds_are_reconstructed_within_bounds() {
     // Bounds on the RMSE within 15 m of nadir (2 % intensity noise, 5 cm altitude error, no
-    // DVL, so the points follow the shading-only profile). Measured: flat 0.053, slope 0.107,
-    // bump 0.161, ridge 0.566 m, 99–100 % within 2σ (the first fusion, used without DVL too,
+    // DVL, so the points follow the shading-only profile). Measured: flat 0.053, slope 0.110,
+    // bump 0.165, ridge 0.567 m, 99–100 % within 2σ (the first fusion, used without DVL too,
     // shrank this clean shading to 0.305 / 0.499 / 1.112). The ridge, parallel to the lines,
     // is partly absorbed into the learned beam pattern (every ping sees it at the same
     // depression angle).
@@ -301,16 +301,15 @@ fn iver2_nadir_matches_depth_plus_altitude_and_depths_are_plausible() {
             "band {b}: median {med:+.2} m, median σ {s:.2} m, {} points; ",
             v.len()
         );
-        // Met within 10 m only. Measured: +0.02 / −0.26 / −1.23 / −1.42 / −1.94 m against σ
-        // 0.60 / 0.94 / 1.21 / 1.36 / 1.66 m (recon3; was 0.56 / 0.85 / 1.01 / 1.01 / 1.06):
-        // the far range of the real log still reads shallow, beyond its own σ at 20–30 m
-        // (issue 12, not solved without DVL anchors; `iver2_far_range_variants` shows
-        // which settings move it). recon9a, the shrink of the shading-only profile weighing
-        // the slopes' model error: +0.05 / −0.14 / −0.83 / −1.03 / −1.29 m against σ 0.57 /
-        // 0.88 / 1.11 / 1.23 / 1.45 m, every band within its σ (was −1.33 / −1.87 against
-        // 1.27 / 1.51 at 15–30 m).
-        if b <= 1 {
-            assert!(med.abs() <= 2.0 * s + 0.5, "{trend}");
+        // Issue 12: no trend with range beyond the points' own σ, in every band, and the
+        // median within 0.5 m of the nadir near the track. Measured (recon9a, the shrink of
+        // the shading-only profile weighing the slopes' model error): +0.05 / −0.14 / −0.83 /
+        // −1.03 / −1.29 m against σ 0.57 / 0.88 / 1.11 / 1.23 / 1.45 m (was −1.33 / −1.87
+        // against 1.27 / 1.51 at 15–30 m; `iver2_far_range_variants` shows which settings
+        // move it).
+        assert!(med.abs() <= s, "{trend}");
+        if b == 0 {
+            assert!(med.abs() <= 0.5, "{trend}");
         }
     }
     eprintln!("iver2 depth − nadir by band: {trend}");

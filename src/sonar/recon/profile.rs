@@ -180,8 +180,9 @@ impl Reconstructor {
             // relief prior: a narrow one shrinks clean shading toward flat, a wide one lets
             // texture read as a regional slope pull even the near range off (the Iver2 log).
             // There the points follow the shading-only profile (its own Wiener shrink per
-            // sample, which weighs the slope's model error too, see `integrate`) and the fusion, with the wide `regional_slope_no_dvl_deg` prior, says
-            // only how uncertain they are.
+            // sample, which weighs the slope's model error too, see `integrate`) and the
+            // fusion, with the wide `regional_slope_no_dvl_deg` prior, says only how
+            // uncertain they are.
             let ends = gain_ends[si].take();
             for ((p, o), &(dz, zvar)) in self.prof[si]
                 .iter()

@@ -405,8 +405,9 @@ fn terrain_report() {
     check(&res, &BOUNDS, &report);
     // Without anchors the points follow the shading-only profile (clean shading is followed:
     // the synthetic beds of tests/it/recon.rs), textured shading too. Measured (2 seeds):
-    // plane-5 0.43, fractal-moderate 1.52, fractal-rugged 0.85, terraces 1.32 × the flat
-    // guess — worse than a flat guess on textured beds without DVL (not met).
+    // plane-5 0.43, fractal-moderate 1.45, fractal-rugged 0.76, terraces 1.26 × the flat
+    // guess (1.52 / 0.85 / 1.32 before the shrink weighed the slopes' model error) — worse
+    // than a flat guess on textured beds without DVL (not met).
     for (name, pooled, _) in &res2 {
         let (all, flat) = pooled.overall();
         let bound = if name == "plane-5" { 0.6 } else { 1.85 };
