@@ -487,6 +487,47 @@ fn recon_dead_reckons_from_a_water_linked_log() {
     assert!(pts.len() > 50_000, "{stdout}");
 }
 
+/// Per across-track band, each point's (depth − nadir, σ).
+type Bands = [Vec<(f64, f64)>; 5];
+
+/// The Iver2 log reconstructed with `cfg`: its points, each point's depth − nadir (vehicle
+/// depth + altitude at its ping) and σ by across-track band (0–5 / 5–10 / 10–15 / 15–20 /
+/// 20–30 m), and the seconds the reconstruction took.
+fn iver2_bands(
+    pings: &[Ping],
+    cfg: ReconConfig,
+    frame: LocalFrame,
+) -> (Vec<DepthPoint>, Bands, f64) {
+    let mut r = Reconstructor::new(cfg, frame);
+    let mut pts = Vec::new();
+    let mut nadir = std::collections::HashMap::new();
+    let t0 = std::time::Instant::now();
+    for ping in pings {
+        if let Some(pose) = r.pose_from_ping(ping) {
+            nadir.insert(ping.t_us, (pose.depth + pose.altitude.unwrap(), pose));
+            r.push_ping_into(ping, &pose, &[], &mut pts);
+        }
+    }
+    r.finish(&mut pts);
+    let secs = t0.elapsed().as_secs_f64();
+    let mut bands: Bands = Default::default();
+    for p in &pts {
+        let key = (p.t.unwrap() * 1e6).round() as u64;
+        let Some(&(z0, pose)) = nadir.get(&key).or_else(|| nadir.get(&(key + 1))) else {
+            continue;
+        };
+        let (sh, ch) = pose.heading.to_radians().sin_cos();
+        let across = ((p.x - pose.x) * ch - (p.y - pose.y) * sh).abs();
+        if let Some(b) = [5.0, 10.0, 15.0, 20.0, 30.0]
+            .iter()
+            .position(|&hi| across < hi)
+        {
+            bands[b].push((p.depth - z0, p.noise_var.unwrap().sqrt()));
+        }
+    }
+    (pts, bands, secs)
+}
+
 /// Analysis (run by hand: slow, and its assertions state findings, not targets): the Iver2 far
 /// range, depth − nadir by band, under config variants that switch off one suspect at a time
 /// (issue 12's leads).
@@ -552,31 +593,8 @@ fn iver2_far_range_variants() {
     // The 20–30 m median of each variant.
     let mut far = std::collections::BTreeMap::new();
     for (name, cfg) in variants {
-        let mut r = Reconstructor::new(cfg, frame);
-        let mut pts = Vec::new();
-        let mut nadir = std::collections::HashMap::new();
-        for ping in &pings {
-            if let Some(pose) = r.pose_from_ping(ping) {
-                nadir.insert(ping.t_us, (pose.depth + pose.altitude.unwrap(), pose));
-                r.push_ping_into(ping, &pose, &[], &mut pts);
-            }
-        }
-        r.finish(&mut pts);
-        let mut bands: [Vec<f64>; 5] = Default::default();
-        for p in &pts {
-            let key = (p.t.unwrap() * 1e6).round() as u64;
-            let Some(&(z0, pose)) = nadir.get(&key).or_else(|| nadir.get(&(key + 1))) else {
-                continue;
-            };
-            let (sh, ch) = pose.heading.to_radians().sin_cos();
-            let across = ((p.x - pose.x) * ch - (p.y - pose.y) * sh).abs();
-            if let Some(b) = [5.0, 10.0, 15.0, 20.0, 30.0]
-                .iter()
-                .position(|&hi| across < hi)
-            {
-                bands[b].push(p.depth - z0);
-            }
-        }
+        let (_, bands, _) = iver2_bands(&pings, cfg, frame);
+        let mut bands = bands.map(|v| v.into_iter().map(|x| x.0).collect::<Vec<f64>>());
         let med: Vec<String> = bands
             .iter_mut()
             .map(|v| {
@@ -597,10 +615,11 @@ fn iver2_far_range_variants() {
                 .unwrap_or(f64::NAN),
         );
     }
-    // The findings it is run for (issue 12's note; measured −1.94 by default, −0.95 without
-    // the depression feedback, −1.10 with a pattern per side, −0.49 with both, −2.65 without
-    // the albedo high-pass): the feedback and the shared pattern each cause part of the far
-    // range's shallowness; the high-pass does not.
+    // The findings it is run for (issue 12's note; measured −1.29 m at 20–30 m by default,
+    // −0.57 without the depression feedback, −0.57 with a pattern per side, −0.23 with both,
+    // −1.68 without the albedo high-pass; −1.94 / −0.95 / −1.10 / −0.49 / −2.65 before the
+    // shrink weighed the slopes' model error): the feedback and the shared pattern each cause
+    // part of the far range's shallowness; the high-pass does not.
     let d = far["default"].abs();
     assert!(far["feedback 0"].abs() < 0.7 * d, "{far:?}");
     assert!(far["per-side pattern"].abs() < 0.7 * d, "{far:?}");
@@ -621,33 +640,7 @@ fn iver2_diag() {
             .replace(',', "\n"),
     )
     .expect("DIAG_CFG: recon keys as TOML");
-    let mut r = Reconstructor::new(cfg, frame);
-    let mut pts = Vec::new();
-    let mut nadir = std::collections::HashMap::new();
-    let t0 = std::time::Instant::now();
-    for ping in &pings {
-        if let Some(pose) = r.pose_from_ping(ping) {
-            nadir.insert(ping.t_us, (pose.depth + pose.altitude.unwrap(), pose));
-            r.push_ping_into(ping, &pose, &[], &mut pts);
-        }
-    }
-    r.finish(&mut pts);
-    let secs = t0.elapsed().as_secs_f64();
-    let mut bands: [Vec<(f64, f64)>; 5] = Default::default();
-    for p in &pts {
-        let key = (p.t.unwrap() * 1e6).round() as u64;
-        let Some(&(z0, pose)) = nadir.get(&key).or_else(|| nadir.get(&(key + 1))) else {
-            continue;
-        };
-        let (sh, ch) = pose.heading.to_radians().sin_cos();
-        let across = ((p.x - pose.x) * ch - (p.y - pose.y) * sh).abs();
-        if let Some(b) = [5.0, 10.0, 15.0, 20.0, 30.0]
-            .iter()
-            .position(|&hi| across < hi)
-        {
-            bands[b].push((p.depth - z0, p.noise_var.unwrap().sqrt()));
-        }
-    }
+    let (pts, mut bands, secs) = iver2_bands(&pings, cfg, frame);
     let mut row = String::new();
     for v in bands.iter_mut() {
         v.sort_by(|a, b| a.0.total_cmp(&b.0));
