@@ -242,6 +242,20 @@ mod tests {
                 },
                 "map.inducing_iterative_max_nodes",
             ),
+            (
+                MapConfig {
+                    point_error_length: -1.0,
+                    ..MapConfig::default()
+                },
+                "map.point_error_length",
+            ),
+            (
+                MapConfig {
+                    point_error_length: f64::NAN,
+                    ..MapConfig::default()
+                },
+                "map.point_error_length",
+            ),
         ] {
             let e = c.validate().unwrap_err();
             assert!(e.contains(key), "{e}");
