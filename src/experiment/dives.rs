@@ -96,7 +96,8 @@ pub fn run(
                 .iter()
                 .flat_map(|d| world.points(source, d).as_ref().clone())
                 .collect();
-            let model = Model::learn(&init_pts, grid, &cfg.map, seed, ablate)
+            let mc = source.map_config(&cfg.map);
+            let model = Model::learn(&init_pts, grid, &mc, seed, ablate)
                 .map_err(|e| err("learning hyperparameters")(e.to_string()))?;
             out.notes.push(format!(
                 "seed {seed}, {}: {} points from the initial dives; {}{}",
@@ -110,7 +111,7 @@ pub fn run(
                     .unwrap_or_default()
             ));
             let empty = model
-                .map(grid, &cfg.map, false)
+                .map(grid, &mc, false)
                 .map_err(|e| err("map")(e.to_string()))?;
             let mut base = Flight::new(empty.clone());
             base.fly(&mut world, source, &truth, &initial)?;
@@ -154,7 +155,7 @@ pub fn run(
                 for (variant, vpc, objective, augmented) in variants {
                     let mut f = if augmented {
                         let m = model
-                            .map(grid, &cfg.map, true)
+                            .map(grid, &mc, true)
                             .map_err(|e| err("augmented map")(e.to_string()))?;
                         let mut f = Flight::new(m);
                         f.fly(&mut world, source, &truth, &initial)?;

@@ -48,6 +48,19 @@ impl DepthSource {
             DepthSource::Oracle => "oracle",
         }
     }
+
+    /// The map settings for this source's points: the reconstruction's errors are shared
+    /// within `map.point_error_length`; the oracle's soundings get independent noise by
+    /// construction, so its map takes them as independent.
+    pub fn map_config(self, mc: &crate::gp::MapConfig) -> crate::gp::MapConfig {
+        match self {
+            DepthSource::Sonar => mc.clone(),
+            DepthSource::Oracle => crate::gp::MapConfig {
+                point_error_length: 0.0,
+                ..mc.clone()
+            },
+        }
+    }
 }
 
 impl std::str::FromStr for DepthSource {

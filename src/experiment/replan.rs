@@ -224,11 +224,12 @@ pub fn run(
                 .iter()
                 .flat_map(|d| world.points(source, d).as_ref().clone())
                 .collect();
-            let model = Model::learn(&init_pts, sq, &cfg.map, seed, false)
+            let mc = source.map_config(&cfg.map);
+            let model = Model::learn(&init_pts, sq, &mc, seed, false)
                 .map_err(|e| step_err(seed, source, "learning hyperparameters")(e.to_string()))?;
             let mut base = Flight::new(
                 model
-                    .map(sq, &cfg.map, false)
+                    .map(sq, &mc, false)
                     .map_err(|e| step_err(seed, source, "map")(e.to_string()))?,
             );
             base.fly(&mut world, source, &truth, &initial)?;
