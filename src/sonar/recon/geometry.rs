@@ -13,14 +13,13 @@ pub fn decimate_into(src: &[f32], decimate: usize, out: &mut Vec<f32>) -> usize 
     let mut bad = 0;
     for chunk in src.chunks(decimate.max(1)) {
         let (mut s, mut c) = (0.0f32, 0u32);
+        // Branch-free: adding 0.0 leaves the sum (never −0.0, it starts at +0.0) as it is.
         for &v in chunk {
-            if v.is_finite() {
-                s += v;
-                c += 1;
-            } else {
-                bad += 1;
-            }
+            let ok = v.is_finite();
+            s += if ok { v } else { 0.0 };
+            c += u32::from(ok);
         }
+        bad += chunk.len() - c as usize;
         out.push(if c > 0 { s / c as f32 } else { f32::NAN });
     }
     bad
@@ -39,7 +38,7 @@ pub fn first_return(
     dr: f64,
     blanking: f64,
     expect: Option<f64>,
-    scratch: &mut Vec<f32>,
+    scratch: &mut Vec<i32>,
 ) -> Option<f64> {
     let n = s.len();
     let idx = |r: f64| (((r - r0) / dr).max(0.0) as usize).min(n);
@@ -52,14 +51,20 @@ pub fn first_return(
         ),
         None => (k0 + (n - k0) / 20, k0 + (n - k0) / 4, n),
     };
-    let median = |a: &[f32], scratch: &mut Vec<f32>| -> Option<f32> {
+    let median = |a: &[f32], scratch: &mut Vec<i32>| -> Option<f32> {
+        // Selected on `f32::total_cmp`'s integer keys (the same order, compared cheaply).
         scratch.clear();
-        scratch.extend(a.iter().copied().filter(|v| v.is_finite()));
+        scratch.extend(
+            a.iter()
+                .filter(|v| v.is_finite())
+                .map(|v| total_order_key(v.to_bits())),
+        );
         if scratch.len() < 3 {
             return None;
         }
         let m = scratch.len() / 2;
-        Some(*scratch.select_nth_unstable_by(m, |a, b| a.total_cmp(b)).1)
+        let key = *scratch.select_nth_unstable(m).1;
+        Some(f32::from_bits(total_order_key(key as u32) as u32))
     };
     let wc = if wc_end > k0 + 2 {
         median(&s[k0..wc_end], scratch)?
@@ -79,6 +84,13 @@ pub fn first_return(
     (k0..n.saturating_sub(1))
         .find(|&k| s[k] >= thr && s[k + 1] >= thr)
         .map(|k| r0 + k as f64 * dr)
+}
+
+/// The integer whose order is `f32::total_cmp`'s for the float of bits `bits` (its own
+/// inverse: `total_order_key(k as u32)` gives the bits back).
+#[inline]
+fn total_order_key(bits: u32) -> i32 {
+    (bits ^ (((bits as i32) >> 31) as u32 >> 1)) as i32
 }
 
 /// The bed slope `tan α` in the fan plane (α > 0 rising away from the sonar) from the

@@ -208,7 +208,7 @@ pub struct Reconstructor {
     flat: [Vec<(f64, f64)>; 2],
     /// Decimated intensities smoothed along range, for the inversion.
     sm: [Vec<f32>; 2],
-    scratch: Vec<f32>,
+    scratch: Vec<i32>,
     /// Per side: the integrated profile.
     prof: [Vec<ProfPt>; 2],
     /// The profile at the low end of the gain range while the high end is integrated

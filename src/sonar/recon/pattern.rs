@@ -20,6 +20,9 @@ pub struct BeamPattern {
     table: Vec<f32>,
     /// Its log-slope `d ln Φ / d ln sin β` at bin centres (0 where unknown).
     dlog: Vec<f32>,
+    /// Per bin: `ln(x_j / x_i)` of the bin centres its log-slope differences (fixed by the
+    /// binning, so worked out once rather than at every refit).
+    ln_span: Vec<f64>,
     peak: f32,
     bin_per_unit: f64,
     /// Forgetting factor applied per ping.
@@ -37,6 +40,12 @@ impl BeamPattern {
             mom: vec![[0.0; 5]; bins],
             table: vec![f32::NAN; bins],
             dlog: vec![0.0; bins],
+            ln_span: (0..bins)
+                .map(|b| {
+                    let (i, j) = Self::dlog_bins(b, bins);
+                    ((j as f64 + 0.5) / (i as f64 + 0.5)).ln()
+                })
+                .collect(),
             peak: 0.0,
             bin_per_unit: bins as f64,
             keep: 1.0 - 1.0 / memory_pings.max(1.0),
@@ -109,15 +118,20 @@ impl BeamPattern {
         }
         // Centred differences in ln Φ over ln sin β (bin centres at (b + ½)/n).
         for b in 0..n {
-            let (i, j) = (b.saturating_sub(1), (b + 1).min(n - 1));
+            let (i, j) = Self::dlog_bins(b, n);
             let (a, c) = (self.table[i] as f64, self.table[j] as f64);
-            let (xa, xc) = (i as f64 + 0.5, j as f64 + 0.5);
             self.dlog[b] = if j > i && a > 0.0 && c > 0.0 {
-                ((c / a).ln() / (xc / xa).ln()) as f32
+                ((c / a).ln() / self.ln_span[b]) as f32
             } else {
                 0.0
             };
         }
+    }
+
+    /// The bins whose values the log-slope of bin `b` (of `n`) differences.
+    #[inline]
+    fn dlog_bins(b: usize, n: usize) -> (usize, usize) {
+        (b.saturating_sub(1), (b + 1).min(n - 1))
     }
 
     /// `K·R·Φ(β)` at `beta = sin β`, linearly interpolated between bin centres; `None` where

@@ -449,7 +449,10 @@ pub(super) struct PingRows {
     filled: usize,
     /// Range start and sample width of the rows held.
     grid: (f64, f64),
-    sum: Vec<(f64, u32)>,
+    /// Per sample: the sum and count of the lit ratios averaged (apart, so the sums
+    /// vectorise across samples; each sample's sum is still taken newest row first).
+    sum: Vec<f64>,
+    count: Vec<u32>,
 }
 
 impl PingRows {
@@ -478,19 +481,21 @@ impl PingRows {
         }
         let lit = |v: f64| v > lo && v < 5.0;
         self.sum.clear();
-        self.sum.resize(q.len(), (0.0, 0));
+        self.sum.resize(q.len(), 0.0);
+        self.count.clear();
+        self.count.resize(q.len(), 0);
         for j in 0..n {
             let row = &self.rows[(slot + CROSS_PING_MAX - j) % CROSS_PING_MAX];
-            for (a, &v) in self.sum.iter_mut().zip(row) {
-                if lit(v) {
-                    a.0 += v;
-                    a.1 += 1;
-                }
+            // Branch-free: adding 0.0 leaves a sum (never −0.0, it starts at +0.0) as it is.
+            for ((a, c), &v) in self.sum.iter_mut().zip(self.count.iter_mut()).zip(row) {
+                let l = lit(v);
+                *a += if l { v } else { 0.0 };
+                *c += u32::from(l);
             }
         }
-        for (v, a) in q.iter_mut().zip(&self.sum) {
-            if lit(*v) && a.1 > 0 {
-                *v = a.0 / a.1 as f64;
+        for ((v, &a), &c) in q.iter_mut().zip(&self.sum).zip(&self.count) {
+            if lit(*v) && c > 0 {
+                *v = a / c as f64;
             }
         }
     }
