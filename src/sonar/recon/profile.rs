@@ -486,11 +486,15 @@ impl PingRows {
         self.count.resize(q.len(), 0);
         for j in 0..n {
             let row = &self.rows[(slot + CROSS_PING_MAX - j) % CROSS_PING_MAX];
-            // Branch-free: adding 0.0 leaves a sum (never −0.0, it starts at +0.0) as it is.
-            for ((a, c), &v) in self.sum.iter_mut().zip(self.count.iter_mut()).zip(row) {
+            let m = row.len().min(q.len());
+            let (sum, count, row) = (&mut self.sum[..m], &mut self.count[..m], &row[..m]);
+            // Branch-free, so it vectorises: an unlit ratio is masked to +0.0, and adding
+            // that leaves a sum (never −0.0, it starts at +0.0) as it is.
+            for k in 0..m {
+                let v = row[k];
                 let l = lit(v);
-                *a += if l { v } else { 0.0 };
-                *c += u32::from(l);
+                sum[k] += f64::from_bits(v.to_bits() & u64::from(l).wrapping_neg());
+                count[k] += u32::from(l);
             }
         }
         for ((v, &a), &c) in q.iter_mut().zip(&self.sum).zip(&self.count) {
