@@ -125,6 +125,12 @@ impl Bin {
         })
     }
 
+    /// Mean precision (1/variance) of the points with their own noise variance, if any.
+    pub fn mean_precision(&self) -> Option<f64> {
+        let n = self.own_noise_count();
+        (n > 0).then(|| self.known_w / n as f64)
+    }
+
     /// Points that carry their own noise variance.
     pub fn own_noise_count(&self) -> u32 {
         self.count - self.model_noise_count
@@ -209,16 +215,24 @@ impl Bins {
 
     /// Number of points an own-noise error in bin `key` is shared among: the own-noise
     /// points in the bins whose centres lie within the error radius of its centre (its own
-    /// included), at least 1.
+    /// included), each counted in proportion to its bin's mean precision against this bin's,
+    /// at most 1 (a precise near-range point is not silenced by the noisy far-range points of
+    /// another line around it, while they share its error in full); at least 1.
     pub fn share(&self, key: (i64, i64)) -> f64 {
         if self.error_radius <= 0.0 {
             return 1.0;
         }
-        let n: u64 = self
+        let Some(w0) = self.bins.get(&key).and_then(|b| b.mean_precision()) else {
+            return 1.0;
+        };
+        let n: f64 = self
             .sharing(key)
-            .map(|(_, b)| b.own_noise_count() as u64)
+            .filter_map(|(_, b)| {
+                b.mean_precision()
+                    .map(|w| b.own_noise_count() as f64 * (w / w0).min(1.0))
+            })
             .sum();
-        (n as f64).max(1.0)
+        n.max(1.0)
     }
 
     /// The occupied bins whose centres lie within the error radius of bin `key`'s (its own
@@ -541,7 +555,8 @@ mod tests {
         b.set_error_radius(1.3);
         let centre = |k: (i64, i64)| ((k.0 as f64 + 0.5) * 0.5, (k.1 as f64 + 0.5) * 0.5);
         for k in [(0, 0), (-7, 3), (5, -5), (2, 1)] {
-            // Brute force: own-noise points whose bin centre lies within 1.3 m of k's.
+            // Brute force: own-noise points whose bin centre lies within 1.3 m of k's (all of
+            // one precision here).
             let (cx, cy) = centre(k);
             let n = pts
                 .iter()
@@ -551,8 +566,21 @@ mod tests {
                     (x - cx).hypot(y - cy) <= 1.3 + 1e-9
                 })
                 .count();
-            assert_eq!(b.share(k), (n as f64).max(1.0), "bin {k:?}");
+            assert!((b.share(k) - (n as f64).max(1.0)).abs() < 1e-9, "bin {k:?}");
         }
+        // Points of other precision count by their precision relative to the bin's, at most 1.
+        let mut m = Bins::new(1.0);
+        m.set_error_radius(1.0);
+        let pt = |x: f64, v: f64| DepthPoint {
+            noise_var: Some(v),
+            ..DepthPoint::new(x, 0.5, 10.0)
+        };
+        for _ in 0..4 {
+            m.add(&pt(0.5, 0.01)); // precise, bin (0, 0)
+            m.add(&pt(1.5, 1.0)); // noisy, bin (1, 0)
+        }
+        assert!((m.share((0, 0)) - (4.0 + 4.0 * 0.01)).abs() < 1e-9);
+        assert!((m.share((1, 0)) - 8.0).abs() < 1e-9);
         // A bin's shared observation: its own points' weighted mean, variance × share.
         let k = b.key(0.1, 0.1);
         let bin = b.bins[&k];

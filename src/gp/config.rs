@@ -46,7 +46,7 @@ pub struct MapConfig {
     /// sidescan reconstruction's) are correlated: the map takes them as at most one
     /// independent observation per disc of this radius (or of the shorter length scale, when
     /// that is smaller), by scaling each bin's noise variance with the number of such points
-    /// around it. 0: their errors are independent.
+    /// around it (those less precise counted in proportion). 0: their errors are independent.
     pub point_error_length: f64,
     /// Side of the bins the GP sees, in length scales (the smaller of ℓx, ℓy), rounded down
     /// to a whole multiple of `bin_size` (at least one): binning error grows as (bin/ℓ)², and

@@ -54,8 +54,9 @@ impl TrainingSet {
 
     /// The observations with their own noise variance (scale 0) share their errors with every
     /// such observation within `radius` metres (see `map.point_error_length`): each one's
-    /// variance is multiplied by their number (itself included), so a dense cluster counts as
-    /// about one independent observation. `radius` 0 leaves the set as it is.
+    /// variance is multiplied by their number (itself included; one less precise counted in
+    /// proportion to its precision, as `Bins::share` does), so a dense cluster counts as about
+    /// one independent observation. `radius` 0 leaves the set as it is.
     pub fn share_errors(&mut self, radius: f64) {
         if !(radius > 0.0 && radius.is_finite()) {
             return;
@@ -78,16 +79,19 @@ impl TrainingSet {
             .iter()
             .map(|&i| {
                 let (p, (ci, cj)) = (self.inputs[i], cell(&self.inputs[i]));
-                let mut n = 0usize;
+                let vi = self.noise_fixed[i];
+                let mut n = 0.0;
                 for di in -1..=1 {
                     for dj in -1..=1 {
                         for &j in cells.get(&(ci + di, cj + dj)).into_iter().flatten() {
                             let q = self.inputs[j];
-                            n += ((p[0] - q[0]).powi(2) + (p[1] - q[1]).powi(2) <= r2) as usize;
+                            if (p[0] - q[0]).powi(2) + (p[1] - q[1]).powi(2) <= r2 {
+                                n += (vi / self.noise_fixed[j]).min(1.0);
+                            }
                         }
                     }
                 }
-                n as f64
+                n
             })
             .collect();
         for (&i, n) in own.iter().zip(counts) {
@@ -170,16 +174,17 @@ mod tests {
                 assert_eq!((t.noise_scale[i], t.noise_fixed[i]), (1.0, 0.0));
                 continue;
             }
-            let p = before.inputs[i];
-            let n = (0..before.len())
+            let (p, vi) = (before.inputs[i], before.noise_fixed[i]);
+            let n: f64 = (0..before.len())
                 .filter(|&j| before.noise_scale[j] == 0.0)
                 .filter(|&j| {
                     let q = before.inputs[j];
                     (p[0] - q[0]).hypot(p[1] - q[1]) <= 1.7
                 })
-                .count();
-            assert!(n >= 1);
-            let want = before.noise_fixed[i] * n as f64;
+                .map(|j| (vi / before.noise_fixed[j]).min(1.0))
+                .sum();
+            assert!(n >= 1.0);
+            let want = vi * n;
             assert!(
                 (t.noise_fixed[i] - want).abs() < 1e-12,
                 "{i}: {} vs {want}",

@@ -121,17 +121,17 @@ pub fn compare(bed: &Lakebed, seed: u64, cfg: &ReconConfig) -> Row {
 }
 
 /// Map RMSE / flat-guess RMSE and map RMSE / track-only map RMSE the sidescan must beat on
-/// the classes where it adds most, from seeds 1-3 (recon/flat 0.59-0.76 rugged, 0.18-0.30
-/// terraces, 0.40-0.53 mixed; recon/track 0.63-0.75, 0.24-0.37, 0.44-0.55), with room for
-/// another seed (seed 4, which the test flies: 0.54 / 0.35 / 0.35 and 0.64 / 0.43 / 0.46).
+/// the classes where it adds most, from seeds 1-3 (recon/flat 0.59-0.76 rugged, 0.17-0.30
+/// terraces, 0.40-0.51 mixed; recon/track 0.63-0.75, 0.22-0.37, 0.43-0.54), with room for
+/// another seed (seed 4, which the test flies: 0.54 / 0.32 / 0.35 and 0.64 / 0.40 / 0.46).
 const MAP_BOUNDS: [(&str, f64, f64); 3] = [
     ("fractal-rugged", 0.85, 0.9),
     ("terraces", 0.4, 0.5),
     ("mixed", 0.65, 0.7),
 ];
 
-/// The map's 2σ must cover most of its error (seeds 1-3: 81-97 %; seed 4: 81-93 %; 4-11 %
-/// when the points' errors are taken as independent).
+/// The map's 2σ must cover most of its error (seeds 1-3: 76-95 %; seed 4: 76 / 92 / 87 %;
+/// 4-11 % when the points' errors are taken as independent).
 const MIN_IN_2SIGMA: f64 = 0.7;
 
 #[test]
