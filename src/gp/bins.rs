@@ -261,6 +261,11 @@ impl Bins {
         out
     }
 
+    /// The radius (m) within which own-noise errors are shared; 0 = independent.
+    pub fn error_radius(&self) -> f64 {
+        self.error_radius
+    }
+
     /// Whether own-noise errors are taken as correlated (a positive error radius).
     pub fn correlated(&self) -> bool {
         self.error_radius > 0.0

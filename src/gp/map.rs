@@ -60,9 +60,6 @@ pub struct DepthMap {
     /// The bins the GP sees: `factor` fine bins on a side, merged.
     bins: Bins,
     factor: i64,
-    /// Radius (m) within which own-noise points' errors are taken as one (see
-    /// `map.point_error_length`); 0 = independent.
-    error_radius: f64,
     /// Tiles that received points since the last refresh.
     touched: Vec<bool>,
     all_dirty: bool,
@@ -203,7 +200,6 @@ impl DepthMap {
             nty,
             fine,
             bins,
-            error_radius,
             factor,
             touched: vec![false; ntx * nty],
             all_dirty: true,
@@ -277,8 +273,9 @@ impl DepthMap {
     /// New hyperparameters (after re-learning): the whole map becomes dirty.
     pub fn set_hyper(&mut self, hyper: Hyper, plain: Option<Hyper>) -> Result<(), GpError> {
         let mut m = Self::build(self.grid, hyper, plain, &self.cfg)?;
+        let radius = m.fine.error_radius();
         m.fine = std::mem::replace(&mut self.fine, Bins::new(1.0));
-        m.fine.set_error_radius(m.error_radius);
+        m.fine.set_error_radius(radius);
         m.bins = m.fine.coarsened(m.factor);
         m.dropped = self.dropped;
         // The raw points are gone: the inducing grid is rebuilt from the finest bins, each as
@@ -318,7 +315,7 @@ impl DepthMap {
             }
             let (i, j) = self.fine.key(p.x, p.y);
             self.fine.add_keyed((i, j), p);
-            let own_correlated = p.noise_var.is_some() && self.error_radius > 0.0;
+            let own_correlated = p.noise_var.is_some() && self.fine.correlated();
             if let (Some(g), false) = (&mut self.inducing, own_correlated) {
                 g.add(
                     p.x,
@@ -363,8 +360,8 @@ impl DepthMap {
         let reach = |h: &Hyper| {
             let (lx, ly) = (h.length_scales[0], h.length_scales[1]);
             let r = widen * (self.radius + half_diag / lx.min(ly));
-            // A new point also changes the error shares of bins up to `error_radius` away.
-            let e = self.error_radius;
+            // A new point also changes the error shares of bins up to the error radius away.
+            let e = self.fine.error_radius();
             (r * lx + half_diag + e, r * ly + half_diag + e)
         };
         let (mut rx, mut ry) = reach(&self.hyper);

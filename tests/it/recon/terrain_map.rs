@@ -57,15 +57,17 @@ pub fn map_score(
 /// One bed and seed flown and mapped three ways.
 pub struct Row {
     pub recon: MapScore,
-    /// The same points with their errors taken as independent (`map.point_error_length = 0`).
-    pub recon_independent: MapScore,
+    /// The same points with their errors taken as independent (`map.point_error_length = 0`),
+    /// when asked for.
+    pub recon_independent: Option<MapScore>,
     pub track: MapScore,
     pub truth: MapScore,
     /// RMSE of the best flat guess (the true mean depth over the covered cells), m.
     pub flat: f64,
 }
 
-pub fn compare(bed: &Lakebed, seed: u64, cfg: &ReconConfig) -> Row {
+/// `independent`: also map the points with their errors taken as independent.
+pub fn compare(bed: &Lakebed, seed: u64, cfg: &ReconConfig, independent: bool) -> Row {
     let f = t::flown(bed, seed, Flight::default(), cfg);
     let pts: Vec<DepthPoint> = f
         .points
@@ -107,13 +109,13 @@ pub fn compare(bed: &Lakebed, seed: u64, cfg: &ReconConfig) -> Row {
         })
         .collect();
     let mc = MapConfig::default();
-    let independent = MapConfig {
+    let indep = MapConfig {
         point_error_length: 0.0,
         ..MapConfig::default()
     };
     Row {
         recon: map_score(&pts, grid, &cells, bed, &mc),
-        recon_independent: map_score(&pts, grid, &cells, bed, &independent),
+        recon_independent: independent.then(|| map_score(&pts, grid, &cells, bed, &indep)),
         track: map_score(&f.track, grid, &cells, bed, &mc),
         truth: map_score(&truth, grid, &cells, bed, &mc),
         flat,
@@ -131,7 +133,7 @@ const MAP_BOUNDS: [(&str, f64, f64); 3] = [
 ];
 
 /// The map's 2σ must cover most of its error (seeds 1-3: 76-95 %; seed 4: 76 / 92 / 87 %;
-/// 4-11 % when the points' errors are taken as independent).
+/// 4-11 % when the points' errors are taken as independent, `terrain_map_report`).
 const MIN_IN_2SIGMA: f64 = 0.7;
 
 #[test]
@@ -141,14 +143,12 @@ fn the_map_from_sidescan_beats_the_flat_guess_and_the_nadir_track_alone() {
     let cfg = ReconConfig::default();
     for (name, vs_flat, vs_track) in MAP_BOUNDS {
         let bed = bathyplan::terrain::named(name, seed).unwrap();
-        let r = compare(&bed, seed, &cfg);
+        let r = compare(&bed, seed, &cfg, false);
         println!(
-            "{name}: map {:.2} m ({:.0} % in 2σ; errors independent: {:.2} m, {:.0} %), flat {:.2} m, \
-             track only {:.2} m, true depths {:.2} m",
+            "{name}: map {:.2} m ({:.0} % in 2σ), flat {:.2} m, track only {:.2} m, true depths \
+             {:.2} m",
             r.recon.rmse,
             100.0 * r.recon.in2,
-            r.recon_independent.rmse,
-            100.0 * r.recon_independent.in2,
             r.flat,
             r.track.rmse,
             r.truth.rmse
@@ -196,13 +196,14 @@ fn terrain_map_report() {
         for seed in [1u64, 2, 3] {
             let bed = bathyplan::terrain::named(name, seed).unwrap();
             let t0 = std::time::Instant::now();
-            let r = compare(&bed, seed, &cfg);
+            let r = compare(&bed, seed, &cfg, true);
+            let ind = r.recon_independent.as_ref().expect("asked for");
             println!(
                 "{name:<14} s{seed} {:5.2}/{:3.0}% | {:5.2}/{:3.0}% | {:5.2}/{:3.0}% | {:5.2}/{:3.0}% | {:5.2}   ({:.1} s)",
                 r.recon.rmse,
                 100.0 * r.recon.in2,
-                r.recon_independent.rmse,
-                100.0 * r.recon_independent.in2,
+                ind.rmse,
+                100.0 * ind.in2,
                 r.track.rmse,
                 100.0 * r.track.in2,
                 r.truth.rmse,
