@@ -401,6 +401,20 @@ fn terrain_report() {
         }
         report += "\n";
     }
+    // What the commands deliver by default: points out to the planner's swath (20 m), the
+    // first four bands.
+    report += "points as delivered (0-20 m): RMSE / flat-guess RMSE (m), ratio\n";
+    for (name, pooled, _) in &res {
+        let (mut ss, mut flat, mut n) = (0.0, 0.0, 0usize);
+        for b in 0..4 {
+            ss += pooled.band[b].1;
+            flat += pooled.flat_band[b];
+            n += pooled.band[b].2;
+        }
+        let n = n.max(1) as f64;
+        let (e, f) = ((ss / n).sqrt(), (flat / n).sqrt());
+        report += &format!("{name:<17} {e:5.2}/{f:5.2} {:5.2}\n", e / f.max(1e-9));
+    }
     eprintln!("{report}");
     check(&res, &BOUNDS, &report);
     // Without anchors the points follow the shading-only profile (clean shading is followed:

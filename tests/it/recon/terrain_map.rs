@@ -1,7 +1,9 @@
 //! Issue 12's headline measure: the Gaussian-process map the reconstruction's points make,
-//! against the true bed, beside what a user would have without the sidescan. Per bed, the
-//! same map pipeline (plain hyperparameters learned from the points, `DepthMap` with the
-//! default config, 1 m cells) fed with
+//! against the true bed, beside what a user would have without the sidescan. The points are
+//! what `bathyplan recon`, the daemon and the experiments deliver by default: out to the
+//! planner's swath (`[plan] swath_max`, [`delivered`]). Per bed, the same map pipeline (plain
+//! hyperparameters learned from the points, `DepthMap` with the default config, 1 m cells) fed
+//! with
 //! - the reconstruction's points (each with its own `noise_var`; their errors shared over
 //!   `map.point_error_length`, and, for comparison, taken as independent),
 //! - the vehicle's nadir track only (the DVL altitude below each ping: no sidescan at all),
@@ -15,8 +17,15 @@ use bathyplan::gp::build::{build_map, MapRequest};
 use bathyplan::gp::MapConfig;
 use bathyplan::grid::Grid;
 use bathyplan::lakebed::Lakebed;
+use bathyplan::plan::PlanConfig;
 use bathyplan::points::DepthPoint;
 use bathyplan::sonar::ReconConfig;
+
+/// The reconstruction settings every command runs by default: points out to the swath the
+/// planner counts on.
+pub fn delivered() -> ReconConfig {
+    ReconConfig::default().within_swath(PlanConfig::default().swath_max)
+}
 
 /// RMSE (m) against the bed and the share within 2σ of the map's latent variance, on `cells`.
 pub struct MapScore {
@@ -123,24 +132,25 @@ pub fn compare(bed: &Lakebed, seed: u64, cfg: &ReconConfig, independent: bool) -
 }
 
 /// Map RMSE / flat-guess RMSE and map RMSE / track-only map RMSE the sidescan must beat on
-/// the classes where it adds most, from seeds 1-3 (recon/flat 0.59-0.76 rugged, 0.17-0.30
-/// terraces, 0.40-0.51 mixed; recon/track 0.63-0.75, 0.22-0.37, 0.43-0.54), with room for
-/// another seed (seed 4, which the test flies: 0.54 / 0.32 / 0.35 and 0.64 / 0.40 / 0.46).
+/// the classes where it adds most, from seeds 1-3 with the points delivered to 20 m
+/// (recon/flat 0.52-0.57 rugged, 0.11-0.21 terraces, 0.35-0.40 mixed; recon/track 0.57-0.60,
+/// 0.16-0.28, 0.38-0.43; to 30 m they were 0.59-0.76 / 0.17-0.30 / 0.40-0.51), with room for
+/// another seed (seed 4, which the test flies: 0.47 / 0.26 / 0.29 and 0.61 / 0.37 / 0.43).
 const MAP_BOUNDS: [(&str, f64, f64); 3] = [
-    ("fractal-rugged", 0.85, 0.9),
-    ("terraces", 0.4, 0.5),
-    ("mixed", 0.65, 0.7),
+    ("fractal-rugged", 0.7, 0.75),
+    ("terraces", 0.35, 0.45),
+    ("mixed", 0.5, 0.55),
 ];
 
-/// The map's 2σ must cover most of its error (seeds 1-3: 76-95 %; seed 4: 76 / 92 / 87 %;
-/// 4-11 % when the points' errors are taken as independent, `terrain_map_report`).
+/// The map's 2σ must cover most of its error (seeds 1-3: 77-95 %; seed 4: 73 / 91 / 86 %;
+/// 6-13 % when the points' errors are taken as independent, `terrain_map_report`).
 const MIN_IN_2SIGMA: f64 = 0.7;
 
 #[test]
 fn the_map_from_sidescan_beats_the_flat_guess_and_the_nadir_track_alone() {
     // A seed the bounds were not read from.
     let seed = 4;
-    let cfg = ReconConfig::default();
+    let cfg = delivered();
     for (name, vs_flat, vs_track) in MAP_BOUNDS {
         let bed = bathyplan::terrain::named(name, seed).unwrap();
         let r = compare(&bed, seed, &cfg, false);
@@ -184,7 +194,11 @@ fn the_map_from_sidescan_beats_the_flat_guess_and_the_nadir_track_alone() {
 #[test]
 #[ignore]
 fn terrain_map_report() {
-    let cfg = ReconConfig::default();
+    let mut cfg = delivered();
+    // MAP_REACH=30: points out to 30 m, the whole range the terrain report scores.
+    if let Ok(v) = std::env::var("MAP_REACH") {
+        cfg.max_ground_range = v.parse().expect("MAP_REACH: metres");
+    }
     println!(
         "bed               map RMSE (m) / in 2σ: recon points | same, errors independent | \
          nadir track only | true depths | flat guess"
