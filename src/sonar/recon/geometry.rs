@@ -117,14 +117,26 @@ pub fn slope_from_shading(
     ((q * k - 1.0) * tan_b).max(tan_lo).min(tan_hi)
 }
 
-/// From the bed point `(u, v)` step along a bed of slope `(sin α, cos α)` (rising for α > 0,
-/// i.e. `v` shrinking) to the circle of slant range `r_next`. Exact circle–line intersection.
+/// From the bed point `(u, v)` step along a bed of slope `tan α = t` (rising for t > 0, i.e.
+/// `v` shrinking) to the circle of slant range `r_next`. Exact circle–line intersection.
+///
+/// Taken in the horizontal step `w` (`u += w`, `v −= w·t`): `(1 + t²)·w² + 2·b·w − δ = 0`
+/// with `b = u − v·t` and `δ = r_next² − u² − v²`, the larger root. In the slope rather than
+/// its sine and cosine, the step costs one square root and one division: it is on the
+/// chain that makes the profile serial (each sample's depression needs the last depth).
 #[inline]
-pub fn step_to_range(u: f64, v: f64, sa: f64, ca: f64, r_next: f64) -> (f64, f64) {
-    let b = u * ca - v * sa;
-    let delta = r_next * r_next - (u * u + v * v);
-    let s = -b + (b * b + delta.max(0.0)).sqrt();
-    (u + s * ca, v - s * sa)
+pub fn step_to_range(u: f64, v: f64, t: f64, r_next: f64) -> (f64, f64) {
+    let b = u - v * t;
+    let a = 1.0 + t * t;
+    let delta = (r_next * r_next - (u * u + v * v)).max(0.0);
+    let root = (b * b + a * delta).sqrt();
+    // (root − b) / a, written without the cancellation of root − b for b > 0.
+    let w = if b > 0.0 {
+        delta / (b + root)
+    } else {
+        (root - b) / a
+    };
+    (u + w, v - w * t)
 }
 
 #[cfg(test)]
@@ -201,12 +213,15 @@ mod tests {
     #[test]
     fn step_lands_on_the_next_circle_along_the_slope() {
         let (u, v) = (3.0, 8.0);
-        let a = 0.2f64;
-        let (u2, v2) = step_to_range(u, v, a.sin(), a.cos(), 9.0);
-        assert!((u2.hypot(v2) - 9.0).abs() < 1e-12);
-        assert!(((v - v2) / (u2 - u) - a.tan()).abs() < 1e-12);
-        // From nadir on a flat bed: u = √(r² − h²).
-        let (u3, v3) = step_to_range(0.0, 8.0, 0.0, 1.0, 10.0);
+        for t in [0.2f64, -0.7, 3.0] {
+            let (u2, v2) = step_to_range(u, v, t, 9.0);
+            assert!((u2.hypot(v2) - 9.0).abs() < 1e-12, "{t}");
+            assert!(((v - v2) / (u2 - u) - t).abs() < 1e-12, "{t}");
+        }
+        // From nadir on a flat bed: u = √(r² − h²); rising from nadir (b < 0) too.
+        let (u3, v3) = step_to_range(0.0, 8.0, 0.0, 10.0);
         assert!((u3 - 6.0).abs() < 1e-12 && (v3 - 8.0).abs() < 1e-12);
+        let (u4, v4) = step_to_range(0.0, 8.0, 0.5, 10.0);
+        assert!((u4.hypot(v4) - 10.0).abs() < 1e-12 && u4 > 6.0 && v4 < 8.0);
     }
 }

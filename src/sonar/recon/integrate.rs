@@ -6,6 +6,12 @@
 //! leaves the core mostly waiting. The two sides are independent; stepping both in one loop
 //! lets the core overlap the two chains. Each side's arithmetic is exactly the single-side
 //! pass's (same operations, same order), so the output is bit for bit the same.
+//!
+//! Within a step the chain from one depth to the next is kept short: the slope is carried
+//! as `tan α` (the step to the next range circle then takes one square root and one
+//! division), `1/r` comes from the ping's range grid, and what only the fusion or the
+//! variances need (divisions by the ground step) is worked out beside the chain, over one
+//! common denominator each.
 
 use super::fuse::ReliefPrior;
 use super::geometry::{slope_from_shading, step_to_range};
@@ -16,15 +22,22 @@ use super::{PingGeom, ProfPt, Reconstructor};
 struct Pass<'a> {
     g: PingGeom,
     dec: &'a [f32],
+    /// Per sample: slant range and its reciprocal.
+    ranges: &'a [(f64, f64)],
     pat: &'a BeamPattern,
     rgain: &'a RangeGain,
     /// Side sign (−1 port, +1 starboard) and where its water column ends.
     s: f64,
     wc_end: f64,
-    gain: f64,
+    /// The shading gain times cos p (what a sample's ratio is divided by besides the
+    /// pattern, range gain and sin β).
+    gain_cos_p: f64,
     floor: f64,
     sin_cone: f64,
     tan_max: f64,
+    /// Depressions (as tan β) beyond which the facing limit is steeper than `tan_max`
+    /// (`face_limit` is its own inverse): from here in the limit must be worked out.
+    face_from: f64,
     max_u: f64,
     shadow_ratio: f64,
     prior_var: f64,
@@ -49,8 +62,8 @@ struct Pass<'a> {
     u_shading: f64,
     u: f64,
     v: f64,
-    sa: f64,
-    ca: f64,
+    /// The slope carried from sample to sample, `tan α`.
+    t: f64,
     t_smooth: f64,
     after_shadow: bool,
     water: u64,
@@ -73,14 +86,16 @@ impl<'a> Pass<'a> {
         Pass {
             g: *g,
             dec: &r.sm[si],
+            ranges: &r.ranges.at,
             pat,
             rgain: &r.gains[ti],
             s: if si == 0 { -1.0 } else { 1.0 },
             wc_end: g.wc_end[si],
-            gain,
+            gain_cos_p: gain * g.cos_p,
             floor: cfg.pattern_floor * pat.peak(),
             sin_cone: cfg.nadir_cone_deg.to_radians().sin(),
             tan_max: cfg.max_slope_deg.to_radians().tan(),
+            face_from: face_limit(cfg.max_slope_deg.to_radians().tan()),
             max_u: if cfg.max_ground_range > 0.0 {
                 cfg.max_ground_range
             } else {
@@ -117,8 +132,7 @@ impl<'a> Pass<'a> {
             u_shading: f64::NAN,
             u: 0.0,
             v: g.v0,
-            sa: 0.0,
-            ca: 1.0,
+            t: 0.0,
             t_smooth: 0.0,
             after_shadow: false,
             water: 0,
@@ -133,7 +147,7 @@ impl<'a> Pass<'a> {
     fn step(&mut self, k: usize, prof: &mut Vec<ProfPt>) {
         let g = &self.g;
         let i = self.dec[k];
-        let r = g.r0 + (k as f64 + 0.5) * g.dr;
+        let (r, inv_r) = self.ranges[k];
         if r <= g.v0 {
             self.water += 1;
             return;
@@ -145,100 +159,102 @@ impl<'a> Pass<'a> {
         // look more grazing, its shading then reads as an even steeper rise, and on textured
         // real beds that feedback runs away.
         let v_ref = v.max(self.v_lo).min(self.v_hi);
-        let sin_b = (v_ref / r).min(1.0);
+        let sin_b = (v_ref * inv_r).min(1.0);
         let cos_b = (1.0 - sin_b * sin_b).sqrt();
         let mut lit = r > self.wc_end;
         if !lit {
             self.water += 1;
         }
-        let (mut m_slope, mut m_var, mut m_tan2) = (f64::NAN, f64::NAN, 0.0f64);
-        let mut m_model = 0.0f64;
+        let (mut m_slope, mut m_tan2) = (f64::NAN, 0.0f64);
+        // The model error's numerator (see below) and the squared ground range it is over.
+        let (mut m_model, mut uu2) = (0.0f64, 1.0f64);
         if sin_b >= self.sin_cone {
             // Near nadir: shading cannot tell slopes apart; continue flat.
-            (self.sa, self.ca) = (0.0, 1.0);
+            self.t = 0.0;
         } else if !i.is_finite() {
             lit = false; // keep the last slope across a missing sample
         } else {
             let key = g.key_cs(self.s, sin_b, cos_b);
             if let Some(phi) = self.pat.value(key).filter(|&p| p > self.floor && p > 0.0) {
-                let c = i as f64 / (phi * self.gain * self.rgain.value(r));
-                let c_flat = sin_b * g.cos_p;
-                if c < self.shadow_ratio * c_flat {
+                // The shading ratio to a flat bed's, cos θ / (sin β·cos p).
+                let q = i as f64 / (phi * sin_b * self.gain_cos_p * self.rgain.value(r));
+                let tan_b = sin_b / cos_b.max(1e-9);
+                if q < self.shadow_ratio {
                     // Shadow: the bed is hidden below the grazing ray.
-                    (self.sa, self.ca) = (-sin_b, cos_b);
+                    self.t = -tan_b;
                     if lit {
                         self.shadow += 1;
                     }
                     lit = false;
                     self.after_shadow = true;
                 } else {
-                    let tan_b = sin_b / cos_b.max(1e-9);
                     // Steepest facing slope: α ≤ 88° − β.
-                    let tan_face = face_limit(tan_b);
+                    let tan_hi = if tan_b > self.face_from {
+                        self.tan_max.min(face_limit(tan_b))
+                    } else {
+                        self.tan_max
+                    };
                     // Model error: the sample was inverted at the depression of `v_ref`,
                     // the bed may lie elsewhere by δv — the profile's own departure beyond
                     // the feedback bound, and the local relief the prior expects at this
                     // range — and a depression error δv reads as a slope error of about
                     // (1 + γ)·δv/u: 1 from cos θ ≈ sin β, γ the learned pattern's log-slope
                     // in sin β (the same error a point too high feeds back, see
-                    // `depression_feedback`).
+                    // `depression_feedback`). Kept as the numerator (1 + γ)²·δv² over u²,
+                    // so the shrink and the fusion's variance each take one division.
                     let gam = self.pat.log_slope(key).clamp(-3.0, 3.0);
                     let uu = u.max(g.dr);
+                    uu2 = uu * uu;
                     let dv2 =
                         (v - v_ref).powi(2) + 2.0 * self.relief.slope_var * self.relief.length * uu;
-                    m_model = (1.0 + gam).powi(2) * dv2 / (uu * uu);
-                    // Shrink toward flat by the Wiener factor: the shading noise in tan α
-                    // is σq·tan β, ruinous near nadir, mild far out (and, without anchors,
-                    // the model error on top).
-                    let model = if self.shrink_model { m_model } else { 0.0 };
-                    let (pv, nv) = (
-                        self.prior_var,
-                        (self.qnoise + self.albedo_var) * tan_b * tan_b + model,
-                    );
-                    let wf = pv / (pv + nv);
-                    let t_raw = slope_from_shading(
-                        c / c_flat,
-                        tan_b,
-                        g.cos_p,
-                        self.t_smooth,
-                        -self.tan_max,
-                        self.tan_max.min(tan_face),
-                    );
-                    let t = wf * t_raw;
-                    // For the fusion: the raw slope (it has its own prior) and its noise
-                    // (white speckle over the smoothing window, coherent reflectivity); the
-                    // white-equivalent of the latter needs the ground step, below.
-                    m_slope = -t_raw;
-                    m_var = self.qnoise * self.corr * tan_b * tan_b;
-                    m_tan2 = tan_b * tan_b;
                     self.gain2 = (1.0 + gam).powi(2);
+                    m_model = self.gain2 * dv2;
+                    m_tan2 = tan_b * tan_b;
+                    // Shrink toward flat by the Wiener factor pv / (pv + nv): the shading
+                    // noise in tan α is σq·tan β, ruinous near nadir, mild far out (and,
+                    // without anchors, the model error on top), all over u².
+                    let model = if self.shrink_model { m_model } else { 0.0 };
+                    let pv = self.prior_var;
+                    let nv_u2 = (self.qnoise + self.albedo_var) * m_tan2 * uu2 + model;
+                    let wf = pv * uu2 / (pv * uu2 + nv_u2);
+                    let t_raw =
+                        slope_from_shading(q, tan_b, g.cos_p, self.t_smooth, -self.tan_max, tan_hi);
+                    let t = wf * t_raw;
+                    // For the fusion: the raw slope (it has its own prior); its noise is
+                    // worked out after the step, which it needs.
+                    m_slope = -t_raw;
                     if self.u_shading.is_nan() {
                         self.u_shading = u;
                     }
                     self.t_smooth = self.keep_t * self.t_smooth + (1.0 - self.keep_t) * t;
-                    self.ca = 1.0 / (1.0 + t * t).sqrt();
-                    self.sa = t * self.ca;
+                    self.t = t;
                 }
             } // else a beam null: keep the last slope
         }
         let u_before = u;
-        let (u, v) = step_to_range(u, v, self.sa, self.ca, r);
+        let (u, v) = step_to_range(u, v, self.t, r);
         (self.u, self.v) = (u, v);
         if u > self.max_u {
             self.beyond += (self.dec.len() - k) as u64;
             self.done = true;
             return;
         }
-        let nq = self.qnoise * self.corr + self.albedo_white / (u - u_before).max(0.02);
-        if m_var.is_finite() {
-            // The model error follows the bed's height off `v_ref`, which changes slowly:
-            // coherent over a quarter of the range (at least the relief's correlation
-            // length), as white noise its variance times 2·Lc/Δu. (Half the range did
-            // better on the terrain set but took the simulator paper site's whole-swath
-            // RMSE from 1.90 to 2.00 m, its bound.)
-            let white = 2.0 * self.relief.length.max(0.25 * u) / (u - u_before).max(0.02);
-            m_var = nq * m_tan2 + m_model * white;
-        }
+        let m_var = if m_slope.is_finite() {
+            // The slope's noise: white speckle over the smoothing window, and as white
+            // noise per ground step `du` the coherent reflectivity error (its variance
+            // times 2L/du) and the model error. The model error follows the bed's height
+            // off `v_ref`, which changes slowly: coherent over a quarter of the range (at
+            // least the relief's correlation length), its variance times 2·Lc/du. (Half
+            // the range did better on the terrain set but took the simulator paper site's
+            // whole-swath RMSE from 1.90 to 2.00 m, its bound.) Over the common
+            // denominator u²·du.
+            let du = (u - u_before).max(0.02);
+            let lc2 = 2.0 * self.relief.length.max(0.25 * u);
+            self.qnoise * self.corr * m_tan2
+                + (self.albedo_white * m_tan2 * uu2 + lc2 * m_model) / (uu2 * du)
+        } else {
+            f64::NAN
+        };
         // A cross-track tilt of the bed puts it `c·u` off the depression the samples were
         // inverted at, a slope error of (1 + γ)·c integrated from where shading took over:
         // not in the fusion's slope noise (on beds whose tilt changes within the swath, the
@@ -253,7 +269,7 @@ impl<'a> Pass<'a> {
             u,
             v,
             tilt_var: self.gain2 * self.cross_var * du * du,
-            tan_a: self.sa / self.ca.max(1e-6),
+            tan_a: self.t,
             lit,
             after_shadow: self.after_shadow,
             slope: m_slope,

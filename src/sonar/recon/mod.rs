@@ -174,6 +174,28 @@ impl PingGeom {
     }
 }
 
+/// Slant range and its reciprocal at each decimated sample's centre, on the grid (range start,
+/// sample width, samples) they were worked out for: the grid rarely changes from ping to ping,
+/// so the divisions are done only when it does.
+#[derive(Debug, Default)]
+struct RangeGrid {
+    grid: (f64, f64, usize),
+    at: Vec<(f64, f64)>,
+}
+
+impl RangeGrid {
+    fn set(&mut self, r0: f64, dr: f64, n: usize) {
+        if self.grid != (r0, dr, n) || self.at.len() != n {
+            self.grid = (r0, dr, n);
+            self.at.clear();
+            self.at.extend((0..n).map(|k| {
+                let r = r0 + (k as f64 + 0.5) * dr;
+                (r, 1.0 / r)
+            }));
+        }
+    }
+}
+
 /// One integrated profile sample.
 #[derive(Debug, Clone, Copy)]
 struct ProfPt {
@@ -202,6 +224,8 @@ pub struct Reconstructor {
     warm: bool,
     stats: ReconStats,
     dec: [Vec<f32>; 2],
+    /// Slant ranges of the decimated samples (both sides share the grid).
+    ranges: RangeGrid,
     /// Per side and decimated sample: `sin β` over the flat bed through the nadir anchor
     /// (`v0 / r`) and its pattern key, worked out once per ping for the learner, the
     /// flat-bed prediction and the albedo normalisation.
@@ -266,6 +290,7 @@ impl Reconstructor {
             warm: false,
             stats: ReconStats::default(),
             dec: [Vec::new(), Vec::new()],
+            ranges: RangeGrid::default(),
             flat: [Vec::new(), Vec::new()],
             sm: [Vec::new(), Vec::new()],
             scratch: Vec::new(),
@@ -469,6 +494,8 @@ impl Reconstructor {
         // Sample width of the decimated series (each side has the same range span).
         let dr = span / n as f64 * dec as f64;
         let r0 = ping.range_start;
+        self.ranges
+            .set(r0, dr, self.dec[0].len().max(self.dec[1].len()));
         let lever = body_to_enu(self.cfg.lever_arm, pose.heading, pose.pitch, pose.roll);
         let (sx, sy, sz) = (pose.x + lever[0], pose.y + lever[1], pose.depth - lever[2]);
         let (sin_p, cos_p) = pose.pitch.to_radians().sin_cos();
@@ -603,10 +630,14 @@ impl Reconstructor {
             let s = if side == 0 { -1.0 } else { 1.0 };
             let flat = &mut self.flat[side];
             flat.clear();
-            flat.extend((0..self.dec[side].len()).map(|k| {
-                let sin_b = g.v0 / (g.r0 + (k as f64 + 0.5) * g.dr);
-                (sin_b, g.key(s, sin_b))
-            }));
+            flat.extend(
+                self.ranges.at[..self.dec[side].len()]
+                    .iter()
+                    .map(|&(_, inv_r)| {
+                        let sin_b = g.v0 * inv_r;
+                        (sin_b, g.key(s, sin_b))
+                    }),
+            );
         }
         if first {
             self.learn(&g, Learn::Online);
@@ -620,21 +651,31 @@ impl Reconstructor {
         for side in 0..2 {
             let ti = self.table_of(side);
             let (p, gain) = (&mut self.patterns[ti], &mut self.gains[ti]);
-            for (k, (&i, &(sin_b, beta))) in self.dec[side].iter().zip(&self.flat[side]).enumerate()
+            // `I / (sin β·cos p)` with sin β = v0 / r (at most 1000, as `BeamPattern::add`
+            // bounds it), and the two ratios to the tables over one division.
+            let inv_flat = 1.0 / (g.v0 * g.cos_p);
+            for ((&i, &(_, beta)), &(r, _)) in self.dec[side]
+                .iter()
+                .zip(&self.flat[side])
+                .zip(&self.ranges.at)
             {
-                let r = g.r0 + (k as f64 + 0.5) * g.dr;
                 if r <= g.wc_end[side] || !i.is_finite() {
                     continue;
                 }
-                let y = i as f64 / (sin_b * g.cos_p).max(1e-3);
+                let y = i as f64 * (r * inv_flat).min(1e3);
                 let phi = p.value(beta).filter(|v| *v > 0.0);
                 // (The tables are refitted only at the end of a ping or pass.)
                 let gv = gain.value(r);
-                if let Some(phi) = phi.filter(|_| what != Learn::Pattern) {
-                    gain.add(r, y / phi);
-                }
-                if what != Learn::Gain {
-                    p.add(beta, 1.0, y / gv);
+                match phi.filter(|_| what != Learn::Pattern) {
+                    Some(phi) => {
+                        let y_over = y / (phi * gv);
+                        gain.add(r, y_over * gv);
+                        if what != Learn::Gain {
+                            p.add_ratio(beta, y_over * phi);
+                        }
+                    }
+                    None if what != Learn::Gain => p.add_ratio(beta, y / gv),
+                    None => {}
                 }
             }
             // A shared table is closed once, after both sides.

@@ -25,6 +25,8 @@ pub struct BeamPattern {
     ln_span: Vec<f64>,
     peak: f32,
     bin_per_unit: f64,
+    /// `1 / bin_per_unit` (a bin's width in sin β).
+    unit_per_bin: f64,
     /// Forgetting factor applied per ping.
     keep: f64,
 }
@@ -48,6 +50,7 @@ impl BeamPattern {
                 .collect(),
             peak: 0.0,
             bin_per_unit: bins as f64,
+            unit_per_bin: 1.0 / bins as f64,
             keep: 1.0 - 1.0 / memory_pings.max(1.0),
         }
     }
@@ -56,10 +59,15 @@ impl BeamPattern {
     /// where a flat bed has `cos θ = flat_cos` (sin β, times cos pitch).
     #[inline]
     pub fn add(&mut self, beta: f64, flat_cos: f64, i: f64) {
+        self.add_ratio(beta, i / flat_cos.max(1e-3));
+    }
+
+    /// [`BeamPattern::add`] given the ratio `y = I / cos θ_flat` already.
+    #[inline]
+    pub fn add_ratio(&mut self, beta: f64, y: f64) {
         let b = beta * self.bin_per_unit;
         if b >= 0.0 && b < self.mom.len() as f64 {
-            let x = (b - (b as usize) as f64 - 0.5) / self.bin_per_unit;
-            let y = i / flat_cos.max(1e-3);
+            let x = (b - (b as usize) as f64 - 0.5) * self.unit_per_bin;
             let m = &mut self.mom[b as usize];
             m[0] += 1.0;
             m[1] += x;
