@@ -85,10 +85,23 @@ fn p_h(p: &S3, slope: bool) -> V3 {
     }
 }
 
+/// One scalar measurement update as the backward pass needs it: the gain `K`, `1/S` and the
+/// innovation (all 0 where there was none: the adjoint update is then the identity).
+#[derive(Debug, Default, Clone, Copy)]
+struct Upd {
+    k: V3,
+    inv_s: f64,
+    innov: f64,
+}
+
+/// The measurement rows: slope `h = [0, 1, 1]`, depth `h = [1, 0, 0]`.
+const H_SLOPE: V3 = [0.0, 1.0, 1.0];
+const H_DEPTH: V3 = [1.0, 0.0, 0.0];
+
 /// Scalar update of `(x, p)` with a slope (`h = [0, 1, 1]`) or depth (`h = [1, 0, 0]`)
-/// measurement `y` of variance `r`.
+/// measurement `y` of variance `r`; returns what the backward pass needs of it.
 #[inline]
-fn update(x: &mut V3, p: &mut S3, slope: bool, y: f64, r: f64) {
+fn update(x: &mut V3, p: &mut S3, slope: bool, y: f64, r: f64) -> Upd {
     let ph = p_h(p, slope);
     let (hx, hph) = if slope {
         (x[1] + x[2], ph[1] + ph[2])
@@ -97,9 +110,10 @@ fn update(x: &mut V3, p: &mut S3, slope: bool, y: f64, r: f64) {
     };
     let s = hph + r;
     if s <= 0.0 || !s.is_finite() || !y.is_finite() {
-        return;
+        return Upd::default();
     }
-    let k = [ph[0] / s, ph[1] / s, ph[2] / s];
+    let inv_s = 1.0 / s;
+    let k = [ph[0] * inv_s, ph[1] * inv_s, ph[2] * inv_s];
     let innov = y - hx;
     x[0] += k[0] * innov;
     x[1] += k[1] * innov;
@@ -110,6 +124,7 @@ fn update(x: &mut V3, p: &mut S3, slope: bool, y: f64, r: f64) {
     p[3] -= k[1] * ph[1];
     p[4] -= k[1] * ph[2];
     p[5] -= k[2] * ph[2];
+    Upd { k, inv_s, innov }
 }
 
 /// `F·P·Fᵀ` for the sparse transition `f`.
@@ -129,44 +144,55 @@ fn predict(p: &S3, f: &Step) -> S3 {
     ]
 }
 
-/// Inverse of a symmetric 3×3 matrix (`None` when singular).
-#[inline]
-fn inv_sym(p: &S3) -> Option<S3> {
-    let [a, b, c, d, e, f] = *p;
-    // Cofactors of [[a b c] [b d e] [c e f]].
-    let c00 = d * f - e * e;
-    let c01 = c * e - b * f;
-    let c02 = b * e - c * d;
-    let det = a * c00 + b * c01 + c * c02;
-    if det.abs() <= 1e-300 || !det.is_finite() {
-        return None;
+/// The backward pass through one measurement update (`C = I − K·h`): the adjoints before it
+/// from those after, `λ ← Cᵀλ − hᵀ·e/S`, `Λ ← CᵀΛC + hᵀh/S`. `C` is a rank-one change of the
+/// identity, so `CᵀΛC = Λ − h·wᵀ − w·hᵀ + (Kᵀw)·hᵀh` with `w = ΛK`.
+#[inline(always)]
+fn adjoint_update(lam: &mut V3, big: &mut S3, h: V3, u: &Upd) {
+    let k = u.k;
+    let w = [
+        big[0] * k[0] + big[1] * k[1] + big[2] * k[2],
+        big[1] * k[0] + big[3] * k[1] + big[4] * k[2],
+        big[2] * k[0] + big[4] * k[1] + big[5] * k[2],
+    ];
+    let d = k[0] * w[0] + k[1] * w[1] + k[2] * w[2] + u.inv_s;
+    const IJ: [(usize, usize); 6] = [(0, 0), (0, 1), (0, 2), (1, 1), (1, 2), (2, 2)];
+    for (m, &(i, j)) in big.iter_mut().zip(&IJ) {
+        *m += -h[i] * w[j] - w[i] * h[j] + d * h[i] * h[j];
     }
-    let id = 1.0 / det;
-    Some([
-        c00 * id,
-        c01 * id,
-        c02 * id,
-        (a * f - c * c) * id,
-        (b * c - a * e) * id,
-        (a * d - b * b) * id,
-    ])
+    let c = k[0] * lam[0] + k[1] * lam[1] + k[2] * lam[2] + u.innov * u.inv_s;
+    for (l, &hi) in lam.iter_mut().zip(&h) {
+        *l -= hi * c;
+    }
 }
 
-/// Row `i`, column `j` of a symmetric matrix.
-#[inline]
-fn at(p: &S3, i: usize, j: usize) -> f64 {
-    const IDX: [[usize; 3]; 3] = [[0, 1, 2], [1, 3, 4], [2, 4, 5]];
-    p[IDX[i][j]]
+/// The backward pass through one transition: `λ ← Fᵀλ`, `Λ ← FᵀΛF` for the sparse `f`.
+#[inline(always)]
+fn adjoint_transition(lam: &mut V3, big: &mut S3, f: &Step) {
+    let [a, b, phi, psi] = *f;
+    let [l00, l01, l02, l11, l12, l22] = *big;
+    *big = [
+        l00,
+        a * l00 + phi * l01,
+        b * l00 + psi * l02,
+        a * a * l00 + 2.0 * a * phi * l01 + phi * phi * l11,
+        a * b * l00 + a * psi * l02 + phi * b * l01 + phi * psi * l12,
+        b * b * l00 + 2.0 * b * psi * l02 + psi * psi * l22,
+    ];
+    *lam = [lam[0], a * lam[0] + phi * lam[1], b * lam[0] + psi * lam[2]];
 }
 
 /// Working buffers, reused across pings (no allocation per step once grown).
 #[derive(Debug, Default, Clone)]
 pub struct Smoother {
-    xf: Vec<V3>,
-    pf: Vec<S3>,
-    xp: Vec<V3>,
-    pp: Vec<S3>,
+    /// Per step: the transition into it and its process noise (`[q_zz, q_zs, q_zg, q_ss,
+    /// q_gg]`), the filtered depth and the first row of the filtered covariance (all the
+    /// output needs), and its slope and depth updates.
     f: Vec<Step>,
+    q: Vec<[f64; 5]>,
+    zf: Vec<f64>,
+    pf0: Vec<V3>,
+    upd: Vec<[Upd; 2]>,
 }
 
 impl Smoother {
@@ -174,6 +200,12 @@ impl Smoother {
     /// `obs[k].u`. `z0_var`: variance of the nadir anchor itself; `regional_length`: how far
     /// the regional slope is correlated along the profile, m ([`REGIONAL_LENGTH`], longer
     /// where the track has shown a plane, see [`regional_length`]).
+    ///
+    /// The backward pass is the modified Bryson–Frazier form of the fixed-interval smoother
+    /// (the same smoothed estimates as Rauch–Tung–Striebel): adjoints `λ`, `Λ` carried back
+    /// through the updates and transitions, `x_s = x_f − P_f·λ`, `P_s = P_f − P_f·Λ·P_f`.
+    /// Unlike Rauch–Tung–Striebel it inverts no predicted covariance, and only the depth
+    /// row of `x_s` and `P_s` is wanted, so each step back is a few dozen multiplications.
     pub fn run(
         &mut self,
         obs: &[Obs],
@@ -184,27 +216,25 @@ impl Smoother {
     ) {
         out.clear();
         let n = obs.len();
-        if n == 0 {
-            return;
-        }
-        self.xf.clear();
-        self.xp.clear();
-        self.pf.clear();
-        self.pp.clear();
         self.f.clear();
+        self.q.clear();
+        self.zf.clear();
+        self.pf0.clear();
+        self.upd.clear();
         let sv = prior.slope_var.max(1e-8);
         let l = prior.length.max(0.05);
         let gv = prior.regional_var.max(0.0);
         let lg = regional_length.max(0.05);
-        let mut x: V3 = [0.0; 3];
-        let mut p: S3 = [z0_var, 0.0, 0.0, sv, 0.0, gv];
+        // The transitions and process noises depend on the ground steps alone: worked out
+        // in a loop of their own (independent iterations, which the core overlaps), they
+        // leave the filter's chain of dependent steps to itself.
         let mut u_prev = 0.0f64;
         for o in obs {
             let d = (o.u - u_prev).max(0.0);
             u_prev = o.u.max(u_prev);
             let phi = (-d / l).exp();
             let psi = (-d / lg).exp();
-            let f: Step = [l * (1.0 - phi), lg * (1.0 - psi), phi, psi];
+            self.f.push([l * (1.0 - phi), lg * (1.0 - psi), phi, psi]);
             // Integrated-OU process noise of each slope and its integral.
             let iou = |var: f64, l: f64, phi: f64| {
                 (
@@ -215,74 +245,52 @@ impl Smoother {
             };
             let (q_ss, q_zs, q_zz) = iou(sv, l, phi);
             let (q_gg, q_zg, q_zz_g) = iou(gv, lg, psi);
-            x = [x[0] + f[0] * x[1] + f[1] * x[2], phi * x[1], psi * x[2]];
-            p = predict(&p, &f);
-            p[0] += q_zz + q_zz_g;
-            p[1] += q_zs;
-            p[2] += q_zg;
-            p[3] += q_ss;
-            p[5] += q_gg;
-            self.f.push(f);
-            self.xp.push(x);
-            self.pp.push(p);
+            self.q.push([q_zz + q_zz_g, q_zs, q_zg, q_ss, q_gg]);
+        }
+        let mut x: V3 = [0.0; 3];
+        let mut p: S3 = [z0_var, 0.0, 0.0, sv, 0.0, gv];
+        for ((o, f), q) in obs.iter().zip(&self.f).zip(&self.q) {
+            let [a, b, phi, psi] = *f;
+            x = [x[0] + a * x[1] + b * x[2], phi * x[1], psi * x[2]];
+            p = predict(&p, f);
+            p[0] += q[0];
+            p[1] += q[1];
+            p[2] += q[2];
+            p[3] += q[3];
+            p[5] += q[4];
+            let mut upd = [Upd::default(); 2];
             if o.slope.is_finite() && o.slope_var.is_finite() && o.slope_var > 0.0 {
-                update(&mut x, &mut p, true, o.slope, o.slope_var);
+                upd[0] = update(&mut x, &mut p, true, o.slope, o.slope_var);
             }
             if o.z.is_finite() && o.z_var.is_finite() && o.z_var > 0.0 {
-                update(&mut x, &mut p, false, o.z, o.z_var);
+                upd[1] = update(&mut x, &mut p, false, o.z, o.z_var);
             }
-            self.xf.push(x);
-            self.pf.push(p);
+            self.zf.push(x[0]);
+            self.pf0.push([p[0], p[1], p[2]]);
+            self.upd.push(upd);
         }
-        // Rauch–Tung–Striebel, backward: C = Pf·Fᵀ·Pp⁻¹, xs = xf + C·(xs' − xp'),
-        // Ps = Pf + C·(Ps' − Pp')·Cᵀ.
+        // Backward, from λ = 0, Λ = 0 after the last step: the output at each step, then
+        // the adjoints carried back through its updates (the depth was applied last) and
+        // its transition.
         out.resize(n, (0.0, 0.0));
-        let (mut xs, mut ps) = (self.xf[n - 1], self.pf[n - 1]);
-        out[n - 1] = (xs[0], ps[0].max(0.0));
-        for k in (0..n - 1).rev() {
-            let (xf, pf) = (self.xf[k], self.pf[k]);
-            let (xp1, pp1, f1) = (self.xp[k + 1], self.pp[k + 1], self.f[k + 1]);
-            if let Some(pi) = inv_sym(&pp1) {
-                let [a, b, phi, psi] = f1;
-                let mut c = [[0.0f64; 3]; 3];
-                for (i, ci) in c.iter_mut().enumerate() {
-                    // Row i of Pf·Fᵀ.
-                    let m = [
-                        at(&pf, i, 0) + a * at(&pf, i, 1) + b * at(&pf, i, 2),
-                        phi * at(&pf, i, 1),
-                        psi * at(&pf, i, 2),
-                    ];
-                    for (j, cij) in ci.iter_mut().enumerate() {
-                        *cij = m[0] * at(&pi, 0, j) + m[1] * at(&pi, 1, j) + m[2] * at(&pi, 2, j);
-                    }
-                }
-                let dx = [xs[0] - xp1[0], xs[1] - xp1[1], xs[2] - xp1[2]];
-                let dp: S3 = std::array::from_fn(|i| ps[i] - pp1[i]);
-                // C·D, then (C·D)·Cᵀ (symmetric).
-                let mut cd = [[0.0f64; 3]; 3];
-                for (cdi, ci) in cd.iter_mut().zip(&c) {
-                    for (j, v) in cdi.iter_mut().enumerate() {
-                        *v = ci[0] * at(&dp, 0, j) + ci[1] * at(&dp, 1, j) + ci[2] * at(&dp, 2, j);
-                    }
-                }
-                let cdc = |i: usize, j: usize| {
-                    cd[i][0] * c[j][0] + cd[i][1] * c[j][1] + cd[i][2] * c[j][2]
-                };
-                for ((x, &f), ci) in xs.iter_mut().zip(&xf).zip(&c) {
-                    *x = f + ci[0] * dx[0] + ci[1] * dx[1] + ci[2] * dx[2];
-                }
-                ps = [
-                    pf[0] + cdc(0, 0),
-                    pf[1] + cdc(0, 1),
-                    pf[2] + cdc(0, 2),
-                    pf[3] + cdc(1, 1),
-                    pf[4] + cdc(1, 2),
-                    pf[5] + cdc(2, 2),
-                ];
-            } else {
-                (xs, ps) = (xf, pf);
+        let mut lam: V3 = [0.0; 3];
+        let mut big: S3 = [0.0; 6];
+        for k in (0..n).rev() {
+            let r = self.pf0[k];
+            let z = self.zf[k] - (r[0] * lam[0] + r[1] * lam[1] + r[2] * lam[2]);
+            let rlr = big[0] * r[0] * r[0]
+                + big[3] * r[1] * r[1]
+                + big[5] * r[2] * r[2]
+                + 2.0 * (big[1] * r[0] * r[1] + big[2] * r[0] * r[2] + big[4] * r[1] * r[2]);
+            out[k] = (z, (r[0] - rlr).max(0.0));
+            let [us, ud] = self.upd[k];
+            if ud.inv_s != 0.0 {
+                adjoint_update(&mut lam, &mut big, H_DEPTH, &ud);
             }
-            out[k] = (xs[0], ps[0].max(0.0));
+            if us.inv_s != 0.0 {
+                adjoint_update(&mut lam, &mut big, H_SLOPE, &us);
+            }
+            adjoint_transition(&mut lam, &mut big, &self.f[k]);
         }
     }
 }
