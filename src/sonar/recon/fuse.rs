@@ -182,6 +182,38 @@ fn adjoint_transition(lam: &mut V3, big: &mut S3, f: &Step) {
     *lam = [lam[0], a * lam[0] + phi * lam[1], b * lam[0] + psi * lam[2]];
 }
 
+/// `e^(−x)` for `x ≥ 0`: the Taylor series to x¹¹ up to ln 2 / 2 (within 7e-15; a ground
+/// step is mostly a small fraction of the correlation lengths), `f64::exp` beyond. Inlined in
+/// the transitions' loop it costs a fraction of the library call.
+#[inline(always)]
+fn exp_neg(x: f64) -> f64 {
+    if x > std::f64::consts::LN_2 / 2.0 || x.is_nan() {
+        return (-x).exp();
+    }
+    // Horner's scheme in x² on pairs of terms (half the dependent steps of plain Horner).
+    const INV_FACT: [f64; 12] = [
+        1.0,
+        1.0,
+        1.0 / 2.0,
+        1.0 / 6.0,
+        1.0 / 24.0,
+        1.0 / 120.0,
+        1.0 / 720.0,
+        1.0 / 5040.0,
+        1.0 / 40320.0,
+        1.0 / 362880.0,
+        1.0 / 3628800.0,
+        1.0 / 39916800.0,
+    ];
+    let (r, r2) = (-x, x * x);
+    let pair = |k: usize| INV_FACT[k] + INV_FACT[k + 1] * r;
+    let mut e = pair(10);
+    for k in [8, 6, 4, 2, 0] {
+        e = pair(k) + e * r2;
+    }
+    e
+}
+
 /// Working buffers, reused across pings (no allocation per step once grown).
 #[derive(Debug, Default, Clone)]
 pub struct Smoother {
@@ -232,8 +264,8 @@ impl Smoother {
         for o in obs {
             let d = (o.u - u_prev).max(0.0);
             u_prev = o.u.max(u_prev);
-            let phi = (-d / l).exp();
-            let psi = (-d / lg).exp();
+            let phi = exp_neg(d / l);
+            let psi = exp_neg(d / lg);
             self.f.push([l * (1.0 - phi), lg * (1.0 - psi), phi, psi]);
             // Integrated-OU process noise of each slope and its integral.
             let iou = |var: f64, l: f64, phi: f64| {
@@ -358,6 +390,17 @@ mod tests {
         let (d, p) = (20.0, prior());
         let want = p.regional_var * d * d + 2.0 * p.slope_var * p.length * d;
         assert!(out[99].1 < 1.5 * want, "{} vs {want}", out[99].1);
+    }
+
+    #[test]
+    fn the_inlined_exponential_is_the_library_one() {
+        for k in 0..2000 {
+            let x = k as f64 * 0.0011;
+            let (got, want) = (exp_neg(x), (-x).exp());
+            assert!((got / want - 1.0).abs() < 1e-14, "{x}: {got} {want}");
+        }
+        assert_eq!(exp_neg(0.0), 1.0);
+        assert_eq!(exp_neg(f64::INFINITY), 0.0);
     }
 
     #[test]

@@ -10,8 +10,44 @@
 /// bucket of only non-finite samples is NaN). Returns how many were non-finite.
 pub fn decimate_into(src: &[f32], decimate: usize, out: &mut Vec<f32>) -> usize {
     out.clear();
+    match decimate.max(1) {
+        8 => decimate_fixed::<8>(src, out),
+        4 => decimate_fixed::<4>(src, out),
+        d => decimate_buckets(src, d, out),
+    }
+}
+
+/// [`decimate_into`] for a power of two `N` known at compile time: the buckets as arrays, so
+/// the masking and (pairwise) sums vectorise; the remainder as any bucket.
+fn decimate_fixed<const N: usize>(src: &[f32], out: &mut Vec<f32>) -> usize {
+    let chunks = src.chunks_exact(N);
+    let rest = chunks.remainder();
     let mut bad = 0;
-    for chunk in src.chunks(decimate.max(1)) {
+    for chunk in chunks {
+        let mut v = [0.0f32; N];
+        let mut c = 0u32;
+        for (m, &x) in v.iter_mut().zip(chunk) {
+            let ok = x.is_finite();
+            *m = if ok { x } else { 0.0 };
+            c += u32::from(ok);
+        }
+        let mut w = N;
+        while w > 1 {
+            w /= 2;
+            for i in 0..w {
+                v[i] += v[i + w];
+            }
+        }
+        bad += N - c as usize;
+        out.push(if c > 0 { v[0] / c as f32 } else { f32::NAN });
+    }
+    bad + decimate_buckets(rest, N, out)
+}
+
+/// Buckets of `decimate` samples onto `out`, summed in order.
+fn decimate_buckets(src: &[f32], decimate: usize, out: &mut Vec<f32>) -> usize {
+    let mut bad = 0;
+    for chunk in src.chunks(decimate) {
         let (mut s, mut c) = (0.0f32, 0u32);
         // Branch-free: adding 0.0 leaves the sum (never −0.0, it starts at +0.0) as it is.
         for &v in chunk {
@@ -150,6 +186,22 @@ mod tests {
         assert_eq!(bad, 2);
         assert_eq!(out[..2], [2.0, 5.0]);
         assert!(out[2].is_nan());
+        // Whole buckets of 4 and the remainder.
+        let src = [
+            1.0,
+            2.0,
+            3.0,
+            f32::INFINITY,
+            4.0,
+            4.0,
+            4.0,
+            8.0,
+            6.0,
+            f32::NAN,
+        ];
+        let bad = decimate_into(&src, 4, &mut out);
+        assert_eq!(bad, 2);
+        assert_eq!(out, [2.0, 5.0, 6.0]);
     }
 
     #[test]
