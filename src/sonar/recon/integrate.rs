@@ -15,7 +15,7 @@
 
 use super::fuse::ReliefPrior;
 use super::geometry::{slope_from_shading, step_to_range};
-use super::pattern::{BeamPattern, RangeGain};
+use super::pattern::BeamPattern;
 use super::{PingGeom, ProfPt, Reconstructor};
 
 /// One side's pass: its constants and the state carried from sample to sample.
@@ -25,7 +25,8 @@ struct Pass<'a> {
     /// Per sample: slant range and its reciprocal.
     ranges: &'a [(f64, f64)],
     pat: &'a BeamPattern,
-    rgain: &'a RangeGain,
+    /// Per sample: the range gain.
+    rg: &'a [f64],
     /// Side sign (−1 port, +1 starboard) and where its water column ends.
     s: f64,
     wc_end: f64,
@@ -88,7 +89,7 @@ impl<'a> Pass<'a> {
             dec: &r.sm[si],
             ranges: &r.ranges.at,
             pat,
-            rgain: &r.gains[ti],
+            rg: &r.rg[si],
             s: if si == 0 { -1.0 } else { 1.0 },
             wc_end: g.wc_end[si],
             gain_cos_p: gain * g.cos_p,
@@ -177,7 +178,7 @@ impl<'a> Pass<'a> {
             let key = g.key_cs(self.s, sin_b, cos_b);
             if let Some(phi) = self.pat.value(key).filter(|&p| p > self.floor && p > 0.0) {
                 // The shading ratio to a flat bed's, cos θ / (sin β·cos p).
-                let q = i as f64 / (phi * sin_b * self.gain_cos_p * self.rgain.value(r));
+                let q = i as f64 / (phi * sin_b * self.gain_cos_p * self.rg[k]);
                 let tan_b = sin_b / cos_b.max(1e-9);
                 if q < self.shadow_ratio {
                     // Shadow: the bed is hidden below the grazing ray.

@@ -232,6 +232,8 @@ pub struct Reconstructor {
     flat: [Vec<(f64, f64)>; 2],
     /// Decimated intensities smoothed along range, for the inversion.
     sm: [Vec<f32>; 2],
+    /// Per side and decimated sample: the learned range gain `G(r)` (this ping's table).
+    rg: [Vec<f64>; 2],
     scratch: Vec<i32>,
     /// Per side: the integrated profile.
     prof: [Vec<ProfPt>; 2],
@@ -293,6 +295,7 @@ impl Reconstructor {
             ranges: RangeGrid::default(),
             flat: [Vec::new(), Vec::new()],
             sm: [Vec::new(), Vec::new()],
+            rg: [Vec::new(), Vec::new()],
             scratch: Vec::new(),
             prof: [Vec::new(), Vec::new()],
             prof_lo: Vec::new(),

@@ -300,21 +300,31 @@ impl Reconstructor {
     fn smooth_shading(&mut self, si: usize, g: &PingGeom) {
         let ti = self.table_of(si);
         let (pat, rgain) = (&self.patterns[ti], &self.gains[ti]);
-        self.qbuf.clear();
+        let dec = &self.dec[si];
+        // (Filled by `extend` over zipped slices, not pushed sample by sample: one length
+        // check per buffer, not one per sample.) The range gain at each sample is kept for
+        // the integration passes too.
+        let ranges = &self.ranges.at[..dec.len()];
+        let rg = &mut self.rg[si];
+        rg.clear();
+        rg.extend(ranges.iter().map(|&(r, _)| rgain.value(r)));
         self.pred.clear();
-        for (k, (&i, &(sin_b, key))) in self.dec[si].iter().zip(&self.flat[si]).enumerate() {
-            let r = g.r0 + (k as f64 + 0.5) * g.dr;
-            let pred = if r > g.wc_end[si] && sin_b < 1.0 {
-                pat.value(key)
-                    .filter(|p| *p > 0.0)
-                    .map(|p| p * rgain.value(r) * sin_b * g.cos_p)
-                    .unwrap_or(f64::NAN)
-            } else {
-                f64::NAN
-            };
-            self.pred.push(pred);
-            self.qbuf.push(i as f64 / pred);
-        }
+        self.pred
+            .extend(self.flat[si].iter().zip(ranges).zip(&*rg).map(
+                |((&(sin_b, key), &(r, _)), &rg)| {
+                    if r > g.wc_end[si] && sin_b < 1.0 {
+                        pat.value(key)
+                            .filter(|p| *p > 0.0)
+                            .map(|p| p * rg * sin_b * g.cos_p)
+                            .unwrap_or(f64::NAN)
+                    } else {
+                        f64::NAN
+                    }
+                },
+            ));
+        self.qbuf.clear();
+        self.qbuf
+            .extend(dec.iter().zip(&self.pred).map(|(&i, &p)| i as f64 / p));
         // The noise is measured on this ping's own ratios, before the cross-ping average:
         // the Wiener shrink and the fusion keep it (with the measured noise lowered by the
         // average, the shrink toward flat eases and the planes' tilt, which shading reads
@@ -332,15 +342,21 @@ impl Reconstructor {
             &mut self.prefix,
             &mut self.tbar,
         );
-        self.sm[si].clear();
-        for (k, &i) in self.dec[si].iter().enumerate() {
-            let (p, q) = (self.pred[k], self.tbar[k]);
-            self.sm[si].push(if p.is_finite() && q.is_finite() && i.is_finite() {
-                (q * p) as f32
-            } else {
-                i
-            });
-        }
+        let sm = &mut self.sm[si];
+        sm.clear();
+        sm.extend(
+            self.dec[si]
+                .iter()
+                .zip(&self.pred)
+                .zip(&self.tbar)
+                .map(|((&i, &p), &q)| {
+                    if p.is_finite() && q.is_finite() && i.is_finite() {
+                        (q * p) as f32
+                    } else {
+                        i
+                    }
+                }),
+        );
     }
 
     /// The ping spacing from consecutive sonar positions; a jump (a new line, a gap) clears the
