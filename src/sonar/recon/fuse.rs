@@ -340,6 +340,121 @@ mod tests {
     }
 
     #[test]
+    fn the_smoother_is_the_exact_gaussian_posterior_of_its_model() {
+        // Reference: the whole profile's states as one Gaussian (the smoother's own
+        // transitions and process noises), conditioned on every measurement at once by dense
+        // linear algebra, against the smoother's forward/backward recursions.
+        use nalgebra::{DMatrix, DVector};
+        use rand::{Rng, SeedableRng};
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(7);
+        for case in 0..6 {
+            let n = 30;
+            let mut u = 0.0;
+            let obs: Vec<Obs> = (0..n)
+                .map(|k| {
+                    // Uneven steps (some zero: two samples at one range), slopes mostly
+                    // present, a few depth anchors.
+                    u += [0.0, 0.1, 0.3, 1.2][rng.random_range(0..4)];
+                    let slope = rng.random_bool(0.8);
+                    let anchor = k == 3 || rng.random_bool(0.1);
+                    Obs {
+                        u,
+                        slope: if slope {
+                            rng.random_range(-0.3..0.3)
+                        } else {
+                            f64::NAN
+                        },
+                        slope_var: rng.random_range(1e-4..0.05),
+                        z: if anchor {
+                            rng.random_range(-1.0..1.0)
+                        } else {
+                            f64::NAN
+                        },
+                        z_var: rng.random_range(1e-4..0.01),
+                    }
+                })
+                .collect();
+            let prior = ReliefPrior {
+                slope_var: 0.01 * (1 + case) as f64,
+                length: 2.0,
+                regional_var: 0.002,
+            };
+            let (z0_var, lg) = (1e-3, 30.0);
+            let mut s = Smoother::default();
+            let mut out = Vec::new();
+            s.run(&obs, prior, z0_var, lg, &mut out);
+            // Prior covariance of the stacked states x_1..x_n (3 each): x_k = F_k x_{k-1} + w_k
+            // from x_0 ~ N(0, diag(z0_var, slope_var, regional_var)).
+            let full = |p: &S3| {
+                DMatrix::from_row_slice(
+                    3,
+                    3,
+                    &[p[0], p[1], p[2], p[1], p[3], p[4], p[2], p[4], p[5]],
+                )
+            };
+            let trans = |f: &Step| {
+                DMatrix::from_row_slice(3, 3, &[1.0, f[0], f[1], 0.0, f[2], 0.0, 0.0, 0.0, f[3]])
+            };
+            let mut cov = DMatrix::<f64>::zeros(3 * n, 3 * n);
+            let mut pk = full(&[z0_var, 0.0, 0.0, prior.slope_var, 0.0, prior.regional_var]);
+            // Products F_k···F_{j+1} for every earlier j, carried forward.
+            let mut chain: Vec<DMatrix<f64>> = Vec::new();
+            for k in 0..n {
+                let f = trans(&s.f[k]);
+                let q = s.q[k];
+                pk = &f * &pk * f.transpose() + full(&[q[0], q[1], q[2], q[3], 0.0, q[4]]);
+                for c in chain.iter_mut() {
+                    *c = &f * &*c;
+                }
+                chain.push(DMatrix::identity(3, 3));
+                cov.view_mut((3 * k, 3 * k), (3, 3)).copy_from(&pk);
+                for (j, c) in chain.iter().enumerate().take(k) {
+                    let pj = cov.view((3 * j, 3 * j), (3, 3)).into_owned();
+                    let kj = c * pj;
+                    cov.view_mut((3 * k, 3 * j), (3, 3)).copy_from(&kj);
+                    cov.view_mut((3 * j, 3 * k), (3, 3))
+                        .copy_from(&kj.transpose());
+                }
+            }
+            // Measurements: slope rows [0, 1, 1], depth rows [1, 0, 0].
+            let mut rows: Vec<(usize, bool, f64, f64)> = Vec::new();
+            for (k, o) in obs.iter().enumerate() {
+                if o.slope.is_finite() {
+                    rows.push((k, true, o.slope, o.slope_var));
+                }
+                if o.z.is_finite() {
+                    rows.push((k, false, o.z, o.z_var));
+                }
+            }
+            let m = rows.len();
+            let mut h = DMatrix::<f64>::zeros(m, 3 * n);
+            let (mut y, mut r) = (DVector::<f64>::zeros(m), DMatrix::<f64>::zeros(m, m));
+            for (i, &(k, slope, v, var)) in rows.iter().enumerate() {
+                if slope {
+                    h[(i, 3 * k + 1)] = 1.0;
+                    h[(i, 3 * k + 2)] = 1.0;
+                } else {
+                    h[(i, 3 * k)] = 1.0;
+                }
+                y[i] = v;
+                r[(i, i)] = var;
+            }
+            let sh = &cov * h.transpose();
+            let innov = (&h * &sh + r).cholesky().expect("positive definite");
+            let mean = &sh * innov.solve(&y);
+            let post = &cov - &sh * innov.solve(&sh.transpose());
+            for (k, (z, v)) in out.iter().enumerate() {
+                let (zr, vr) = (mean[3 * k], post[(3 * k, 3 * k)]);
+                assert!((z - zr).abs() < 1e-9, "case {case} step {k}: {z} vs {zr}");
+                assert!(
+                    (v - vr).abs() < 1e-9 * (1.0 + vr),
+                    "case {case} step {k}: {v} vs {vr}"
+                );
+            }
+        }
+    }
+
+    #[test]
     fn exact_slopes_are_integrated_and_anchors_pass_through() {
         // A plane dipping 0.1: slopes measured precisely everywhere.
         let obs: Vec<Obs> = (1..=100)
