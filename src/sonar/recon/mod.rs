@@ -66,6 +66,32 @@ pub struct Anchor {
     pub std: f64,
 }
 
+/// How one side's gain was calibrated on its farthest DVL anchor (see `profile.rs`), for
+/// analysis of what a calibration does to the far range.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub enum GainCalibration {
+    /// No DVL anchor on this side: gain 1.
+    #[default]
+    NoAnchor,
+    /// The anchor determined the gain.
+    Calibrated {
+        /// The log gain used: the fit shrunk toward gain 1.
+        log_gain: f64,
+        /// The log gain that puts the linearised profile through the anchor.
+        fit: f64,
+        /// That profile's depth at the anchor at gain 1 less the anchor's, m (positive: too
+        /// deep).
+        miss: f64,
+    },
+    /// The profile did not cross the anchor for gains 0.5–2 (gain 1 kept).
+    Undetermined {
+        /// Its depth at the anchor less the anchor's at gain 0.5, m (NaN: did not reach it).
+        miss_lo: f64,
+        /// The same at gain 2.
+        miss_hi: f64,
+    },
+}
+
 /// What happened to the input, by reason.
 #[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
 pub struct ReconStats {
@@ -240,6 +266,8 @@ pub struct Reconstructor {
     cur_prior: ReliefPrior,
     /// Some ping has come with DVL anchors (the cross-track slope is measured).
     dvl_seen: bool,
+    /// Per side, the gain calibration of the last ping inverted.
+    last_cal: [GainCalibration; 2],
     obs: Vec<fuse::Obs>,
     fused: Vec<(f64, f64)>,
     /// What earlier passes mapped well near their tracks (anchors for far range).
@@ -293,6 +321,7 @@ impl Reconstructor {
                 regional_var: 0.0,
             },
             dvl_seen: false,
+            last_cal: [GainCalibration::NoAnchor; 2],
             obs: Vec::new(),
             fused: Vec::new(),
             mapped: mapped::SwathMemory::new(cfg.swath_memory_cell),
@@ -304,6 +333,12 @@ impl Reconstructor {
     /// What happened to the input so far, by reason.
     pub fn stats(&self) -> ReconStats {
         self.stats
+    }
+
+    /// Per side (port, starboard), how the gain of the last ping inverted was calibrated on its
+    /// DVL anchor (during warm-up the held-back pings are inverted at once: the last of them).
+    pub fn last_calibration(&self) -> [GainCalibration; 2] {
+        self.last_cal
     }
 
     /// The settings it runs with.

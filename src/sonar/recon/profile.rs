@@ -2,7 +2,7 @@
 //! profile integrated outward from the nadir anchor (with DVL-anchor gain calibration), the
 //! noise variance of each point, and georeferencing into the local frame.
 
-use super::{fuse, Anchor, PingGeom, Reconstructor, Side};
+use super::{fuse, Anchor, GainCalibration, PingGeom, Reconstructor, Side};
 use crate::nav::Pose;
 use crate::points::DepthPoint;
 use crate::sonar::Ping;
@@ -86,6 +86,7 @@ impl Reconstructor {
             self.smooth_shading(si, g);
         }
         let mut gains = [1.0f64; 2];
+        self.last_cal = [GainCalibration::NoAnchor; 2];
         // Per side, when the anchor did not determine the gain: the profiles at both ends of
         // the gain range, so its points can carry the spread between them (`gain_var`).
         let mut gain_ends: [Option<(Vec<_>, Vec<_>)>; 2] = [None, None];
@@ -115,9 +116,15 @@ impl Reconstructor {
                 let m_hi = miss(self, hi.exp());
                 match (m_lo, m_hi) {
                     (Some(m_lo), Some(m_hi)) if m_lo < 0.0 && m_hi > 0.0 => {
+                        // The first midpoint is gain 1 exactly (ln 0.5 = −ln 2).
+                        let mut m_one = f64::NAN;
                         for _ in 0..14 {
                             let mid = 0.5 * (lo + hi);
-                            match miss(self, mid.exp()) {
+                            let m = miss(self, mid.exp());
+                            if mid == 0.0 {
+                                m_one = m.unwrap_or(f64::NAN);
+                            }
+                            match m {
                                 Some(m) if m < 0.0 => lo = mid,
                                 Some(_) => hi = mid,
                                 None => break,
@@ -136,6 +143,11 @@ impl Reconstructor {
                         let pg = self.cfg.gain_log_std.powi(2);
                         let k = pg / (pg + relief / (sens * sens).max(1e-12));
                         gains[si] = (k * fit).exp();
+                        self.last_cal[si] = GainCalibration::Calibrated {
+                            log_gain: k * fit,
+                            fit,
+                            miss: m_one,
+                        };
                         self.stats.sides_gain_calibrated += 1;
                         self.prof_lo = prof_lo;
                     }
@@ -144,6 +156,10 @@ impl Reconstructor {
                     // vehicle): keep gain 1 but do not claim it, see `gain_var`.
                     _ => {
                         gain_ends[si] = Some((prof_lo, self.prof[si].clone()));
+                        self.last_cal[si] = GainCalibration::Undetermined {
+                            miss_lo: m_lo.unwrap_or(f64::NAN),
+                            miss_hi: m_hi.unwrap_or(f64::NAN),
+                        };
                         self.stats.sides_gain_undetermined += 1;
                     }
                 }

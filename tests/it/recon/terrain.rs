@@ -12,7 +12,7 @@ use bathyplan::sim::dvl_model;
 use bathyplan::sim::scenario::{DvlSettings, SonarSettings};
 use bathyplan::sim::sonar_model::SonarModel;
 use bathyplan::sim::vehicle;
-use bathyplan::sonar::recon::{dvl_anchors, ReconStats, Reconstructor};
+use bathyplan::sonar::recon::{dvl_anchors, GainCalibration, ReconStats, Reconstructor};
 use bathyplan::sonar::{Ping, PingNav, ReconConfig};
 use bathyplan::terrain;
 use rand::{Rng, SeedableRng};
@@ -42,7 +42,16 @@ pub struct BandErrors {
     pub samples: Vec<[f64; 6]>,
     /// Points not scored because the true bed there lies above the sonar.
     pub above_sonar: usize,
+    /// Per sample (as `samples`): how its side's gain was calibrated on the DVL anchor, as
+    /// (log gain used, [`CAL_NONE`] / [`CAL_FITTED`] / [`CAL_UNDETERMINED`] / NaN: unknown (a
+    /// warm-up ping), the profile's miss at the anchor at gain 1 (NaN unless fitted)).
+    pub calibration: Vec<[f64; 3]>,
 }
+
+/// Codes of [`BandErrors::calibration`].
+pub const CAL_NONE: f64 = 0.0;
+pub const CAL_FITTED: f64 = 1.0;
+pub const CAL_UNDETERMINED: f64 = 2.0;
 
 impl BandErrors {
     fn add(&mut self, o: &BandErrors) {
@@ -59,6 +68,7 @@ impl BandErrors {
             *a += b;
         }
         self.samples.extend_from_slice(&o.samples);
+        self.calibration.extend_from_slice(&o.calibration);
         self.above_sonar += o.above_sonar;
         let (s, t) = (&mut self.stats, &o.stats);
         s.pings += t.pings;
@@ -169,6 +179,8 @@ pub fn flown(bed: &Lakebed, seed: u64, flight: Flight, cfg: &ReconConfig) -> Flo
     let mut pts: Vec<DepthPoint> = Vec::new();
     let mut at: std::collections::HashMap<u64, (f64, f64, f64, f64, f64)> = Default::default();
     let mut heading_of: std::collections::HashMap<u64, (f64, f64)> = Default::default();
+    // Per ping inverted on its own push (not a held-back warm-up ping): its gain calibration.
+    let mut cal_of: std::collections::HashMap<u64, [GainCalibration; 2]> = Default::default();
     let mut t = 1_700_000_000_000_000u64;
     for line in 0..flight.lines {
         let off = (line as f64 - 0.5 * (flight.lines as f64 - 1.0)) * 25.0;
@@ -242,7 +254,11 @@ pub fn flown(bed: &Lakebed, seed: u64, flight: Flight, cfg: &ReconConfig) -> Flo
             };
             at.insert(t, (x, y, z, d + altitude.unwrap_or(f64::NAN), d));
             heading_of.insert(t, heading.to_radians().sin_cos());
+            let used = recon.stats().pings_used;
             recon.push_ping_into(&ping, &pose, &anchors, &mut pts);
+            if recon.stats().pings_used == used + 1 {
+                cal_of.insert(t, recon.last_calibration());
+            }
             t += (1e6 / rate) as u64;
         }
     }
@@ -288,6 +304,15 @@ pub fn flown(bed: &Lakebed, seed: u64, flight: Flight, cfg: &ReconConfig) -> Flo
             };
             e.samples
                 .push([dist, err, sigma, p.depth - nadir, side, key as f64]);
+            let si = usize::from(side > 0.0);
+            e.calibration.push(match cal_of.get(&key).map(|c| c[si]) {
+                Some(GainCalibration::NoAnchor) => [0.0, CAL_NONE, f64::NAN],
+                Some(GainCalibration::Calibrated { log_gain, miss, .. }) => {
+                    [log_gain, CAL_FITTED, miss]
+                }
+                Some(GainCalibration::Undetermined { .. }) => [0.0, CAL_UNDETERMINED, f64::NAN],
+                None => [f64::NAN; 3],
+            });
         }
     }
     let mut track: Vec<DepthPoint> = at
@@ -578,7 +603,23 @@ fn terrain_diag() {
         eprintln!("{}", band_ratios(name, pooled));
         for (k, e) in per.iter().enumerate() {
             eprintln!("{}", row(&format!("  seed {}", k + 1), e));
+            // Per side (port | starboard) bias by band.
+            let mut line = format!("  seed {} bias by band, port | stbd:", k + 1);
+            for (sd, name) in [(-1.0, ""), (1.0, " |")] {
+                line += name;
+                for &(lo, hi) in &BANDS {
+                    let v: Vec<f64> = e
+                        .samples
+                        .iter()
+                        .filter(|s| s[0] >= lo && s[0] < hi && s[4] == sd)
+                        .map(|s| s[1])
+                        .collect();
+                    line += &format!(" {:+.2}", v.iter().sum::<f64>() / v.len().max(1) as f64);
+                }
+            }
+            eprintln!("{line}");
         }
+        eprintln!("{}", calibration_summary(pooled));
         for (b, &(lo, hi)) in BANDS.iter().enumerate() {
             let side_bias = |sd: f64| {
                 let v: Vec<f64> = pooled
@@ -603,6 +644,38 @@ fn terrain_diag() {
                 )
             };
             let (dn, up) = (dep_bias(true), dep_bias(false));
+            // Bias (and RMSE, n) by how the side's gain was calibrated on its DVL anchor.
+            let by_cal = |f: &dyn Fn(&[f64; 3]) -> bool| {
+                let v: Vec<f64> = pooled
+                    .samples
+                    .iter()
+                    .zip(&pooled.calibration)
+                    .filter(|(s, c)| s[0] >= lo && s[0] < hi && f(c))
+                    .map(|(s, _)| s[1])
+                    .collect();
+                let n = v.len().max(1) as f64;
+                format!(
+                    "{:+.2}/{:.2} n{}",
+                    v.iter().sum::<f64>() / n,
+                    (v.iter().map(|e| e * e).sum::<f64>() / n).sqrt(),
+                    v.len()
+                )
+            };
+            let mut cal = format!(
+                "  band {b}: gain none {} | undetermined {} | fitted, by log gain:",
+                by_cal(&|c| c[1] == CAL_NONE),
+                by_cal(&|c| c[1] == CAL_UNDETERMINED)
+            );
+            const EDGES: [f64; 8] = [-1.0, -0.02, 0.0, 0.01, 0.02, 0.04, 0.1, 1.0];
+            for w in EDGES.windows(2) {
+                cal += &format!(
+                    " [{:+.2},{:+.2}) {}",
+                    w[0],
+                    w[1],
+                    by_cal(&|c| c[1] == CAL_FITTED && c[0] >= w[0] && c[0] < w[1])
+                );
+            }
+            eprintln!("{cal}");
             eprintln!(
                 "  band {b}: bias port {:+.2} stbd {:+.2}; below nadir depth {:+.2}/{:.2}, above {:+.2}/{:.2}",
                 side_bias(-1.0),
@@ -689,6 +762,49 @@ fn terrain_diag() {
             "{name}: err~dep slopes {s:?}"
         );
     }
+}
+
+/// Per (ping, side) of `e`'s scored points: the shares of sides whose gain was fitted on the
+/// DVL anchor, undetermined, or without an anchor; quantiles of the log gain used and of the
+/// profile's miss at the anchor at gain 1 (fitted sides).
+fn calibration_summary(e: &BandErrors) -> String {
+    let mut sides: std::collections::HashMap<(u64, i8), [f64; 3]> = Default::default();
+    for (s, c) in e.samples.iter().zip(&e.calibration) {
+        if !c[1].is_nan() {
+            sides.insert((s[5] as u64, s[4] as i8), *c);
+        }
+    }
+    let n = sides.len().max(1) as f64;
+    let share = |code: f64| 100.0 * sides.values().filter(|c| c[1] == code).count() as f64 / n;
+    let quantiles = |k: usize| {
+        let mut v: Vec<f64> = sides
+            .values()
+            .filter(|c| c[1] == CAL_FITTED && c[k].is_finite())
+            .map(|c| c[k])
+            .collect();
+        if v.is_empty() {
+            return "-".to_string();
+        }
+        v.sort_by(f64::total_cmp);
+        let q = |f: f64| v[((v.len() - 1) as f64 * f) as usize];
+        format!(
+            "{:+.3} {:+.3} {:+.3} {:+.3} {:+.3}",
+            q(0.05),
+            q(0.25),
+            q(0.5),
+            q(0.75),
+            q(0.95)
+        )
+    };
+    format!(
+        "  gain: {} sides, fitted {:.0} %, undetermined {:.0} %, no anchor {:.0} %; fitted log gain q05/25/50/75/95 {}; miss at gain 1 {}",
+        sides.len(),
+        share(CAL_FITTED),
+        share(CAL_UNDETERMINED),
+        share(CAL_NONE),
+        quantiles(0),
+        quantiles(2)
+    )
 }
 
 /// Per band: RMS of the point errors and their correlation at the same ground range (0.25 m
