@@ -141,7 +141,8 @@ impl Reconstructor {
                         let relief =
                             ou_increment_var(prior, far.ground_range) + far.std * far.std + var0;
                         let pg = self.cfg.gain_log_std.powi(2);
-                        let k = pg / (pg + relief / (sens * sens).max(1e-12));
+                        let k = pg / (pg + relief / (sens * sens).max(1e-12))
+                            * relief_tail(m_one, relief, self.relief.tilt_determined(g.stbd));
                         gains[si] = (k * fit).exp();
                         self.last_cal[si] = GainCalibration::Calibrated {
                             log_gain: k * fit,
@@ -521,6 +522,31 @@ impl PingRows {
     }
 }
 
+/// Weight of a gain fit whose profile missed the anchor by `miss` (m, at gain 1) against the
+/// relief variance `relief` the prior expects there: `1 / (1 + miss²/relief)`, a Cauchy tail
+/// at the relief's own scale, except as far as the DVL has determined a plane (`determined`,
+/// `ReliefStats::tilt_determined`), where the miss is the tilt's shading the gain compensates.
+///
+/// Why: a miss well beyond that relief is relief the prior did not expect (a channel wall
+/// under the footprint), not gain, and such fits are one-sided: an anchor shallower than the
+/// profile even at gain 0.5 leaves the side undetermined (gain 1), a deeper one is always
+/// reached (the profile falls easily and rises little near nadir). A gain bends the far range
+/// about ten times what it moves the profile at the anchor (~17 m per unit log gain at 20–30 m
+/// at 8 m altitude): on the channels bed the sides fitted above +0.04 read +1.4 to +2.1 m
+/// there and carried all of its +0.29 m bias. A plain Gaussian shrink cannot tell them from
+/// the small fits the terraces need (0.72 × the flat guess, 0.81 with gain 1).
+fn relief_tail(miss: f64, relief: f64, determined: f64) -> f64 {
+    if !(miss.is_finite() && relief > 0.0) {
+        return 1.0;
+    }
+    let d = if determined.is_finite() {
+        determined.clamp(0.0, 1.0)
+    } else {
+        0.0
+    };
+    d + (1.0 - d) / (1.0 + miss * miss / relief)
+}
+
 /// Variance of a bed's departure, at the point `p` from one end and `q` from the other,
 /// from the straight line between two depths: the local relief of `prior` as an integrated
 /// Ornstein–Uhlenbeck process, whose increments over a lag ℓ have variance
@@ -627,6 +653,24 @@ mod tests {
         let mut q = vec![2.0, 2.0, 2.0];
         w.push_average(&mut q, 3, (0.0, 0.2), 0.1);
         assert_eq!(q, vec![2.0; 3]);
+    }
+
+    #[test]
+    fn a_miss_beyond_the_expected_relief_is_not_trusted_as_gain_unless_a_plane_is_determined() {
+        assert_eq!(relief_tail(0.0, 0.04, 0.0), 1.0);
+        // One relief σ off: half the weight; three: a tenth.
+        assert!((relief_tail(0.2, 0.04, 0.0) - 0.5).abs() < 1e-12);
+        assert!((relief_tail(-0.6, 0.04, 0.0) - 0.1).abs() < 1e-12);
+        // A determined plane keeps the fit.
+        assert_eq!(relief_tail(0.6, 0.04, 1.0), 1.0);
+        assert!((relief_tail(0.6, 0.04, 0.5) - 0.55).abs() < 1e-12);
+        // Nothing to weigh by: the fit stands.
+        assert_eq!(relief_tail(f64::NAN, 0.04, 0.0), 1.0);
+        assert_eq!(relief_tail(0.3, 0.0, 0.0), 1.0);
+        assert_eq!(
+            relief_tail(0.3, 0.04, f64::NAN),
+            relief_tail(0.3, 0.04, 0.0)
+        );
     }
 
     #[test]
