@@ -2,7 +2,7 @@
 //! profile integrated outward from the nadir anchor (with DVL-anchor gain calibration), the
 //! noise variance of each point, and georeferencing into the local frame.
 
-use super::{fuse, Anchor, PingGeom, Reconstructor, Side};
+use super::{fuse, Anchor, GainCalibration, PingGeom, Reconstructor, Side};
 use crate::nav::Pose;
 use crate::points::DepthPoint;
 use crate::sonar::Ping;
@@ -86,6 +86,7 @@ impl Reconstructor {
             self.smooth_shading(si, g);
         }
         let mut gains = [1.0f64; 2];
+        self.last_cal = [GainCalibration::NoAnchor; 2];
         // Per side, when the anchor did not determine the gain: the profiles at both ends of
         // the gain range, so its points can carry the spread between them (`gain_var`).
         let mut gain_ends: [Option<(Vec<_>, Vec<_>)>; 2] = [None, None];
@@ -115,9 +116,15 @@ impl Reconstructor {
                 let m_hi = miss(self, hi.exp());
                 match (m_lo, m_hi) {
                     (Some(m_lo), Some(m_hi)) if m_lo < 0.0 && m_hi > 0.0 => {
+                        // The first midpoint is gain 1 exactly (ln 0.5 = −ln 2).
+                        let mut m_one = f64::NAN;
                         for _ in 0..14 {
                             let mid = 0.5 * (lo + hi);
-                            match miss(self, mid.exp()) {
+                            let m = miss(self, mid.exp());
+                            if mid == 0.0 {
+                                m_one = m.unwrap_or(f64::NAN);
+                            }
+                            match m {
                                 Some(m) if m < 0.0 => lo = mid,
                                 Some(_) => hi = mid,
                                 None => break,
@@ -134,8 +141,14 @@ impl Reconstructor {
                         let relief =
                             ou_increment_var(prior, far.ground_range) + far.std * far.std + var0;
                         let pg = self.cfg.gain_log_std.powi(2);
-                        let k = pg / (pg + relief / (sens * sens).max(1e-12));
+                        let k = pg / (pg + relief / (sens * sens).max(1e-12))
+                            * relief_tail(m_one, relief, self.relief.tilt_determined(g.stbd));
                         gains[si] = (k * fit).exp();
+                        self.last_cal[si] = GainCalibration::Calibrated {
+                            log_gain: k * fit,
+                            fit,
+                            miss: m_one,
+                        };
                         self.stats.sides_gain_calibrated += 1;
                         self.prof_lo = prof_lo;
                     }
@@ -144,6 +157,10 @@ impl Reconstructor {
                     // vehicle): keep gain 1 but do not claim it, see `gain_var`.
                     _ => {
                         gain_ends[si] = Some((prof_lo, self.prof[si].clone()));
+                        self.last_cal[si] = GainCalibration::Undetermined {
+                            miss_lo: m_lo.unwrap_or(f64::NAN),
+                            miss_hi: m_hi.unwrap_or(f64::NAN),
+                        };
                         self.stats.sides_gain_undetermined += 1;
                     }
                 }
@@ -521,6 +538,31 @@ impl PingRows {
     }
 }
 
+/// Weight of a gain fit whose profile missed the anchor by `miss` (m, at gain 1) against the
+/// relief variance `relief` the prior expects there: `1 / (1 + miss²/relief)`, a Cauchy tail
+/// at the relief's own scale, except as far as the DVL has determined a plane (`determined`,
+/// `ReliefStats::tilt_determined`), where the miss is the tilt's shading the gain compensates.
+///
+/// Why: a miss well beyond that relief is relief the prior did not expect (a channel wall
+/// under the footprint), not gain, and such fits are one-sided: an anchor shallower than the
+/// profile even at gain 0.5 leaves the side undetermined (gain 1), a deeper one is always
+/// reached (the profile falls easily and rises little near nadir). A gain bends the far range
+/// about ten times what it moves the profile at the anchor (~17 m per unit log gain at 20–30 m
+/// at 8 m altitude): on the channels bed the sides fitted above +0.04 read +1.4 to +2.1 m
+/// there and carried all of its +0.29 m bias. A plain Gaussian shrink cannot tell them from
+/// the small fits the terraces need (0.72 × the flat guess, 0.81 with gain 1).
+fn relief_tail(miss: f64, relief: f64, determined: f64) -> f64 {
+    if !(miss.is_finite() && relief > 0.0) {
+        return 1.0;
+    }
+    let d = if determined.is_finite() {
+        determined.clamp(0.0, 1.0)
+    } else {
+        0.0
+    };
+    d + (1.0 - d) / (1.0 + miss * miss / relief)
+}
+
 /// Variance of a bed's departure, at the point `p` from one end and `q` from the other,
 /// from the straight line between two depths: the local relief of `prior` as an integrated
 /// Ornstein–Uhlenbeck process, whose increments over a lag ℓ have variance
@@ -627,6 +669,24 @@ mod tests {
         let mut q = vec![2.0, 2.0, 2.0];
         w.push_average(&mut q, 3, (0.0, 0.2), 0.1);
         assert_eq!(q, vec![2.0; 3]);
+    }
+
+    #[test]
+    fn a_miss_beyond_the_expected_relief_is_not_trusted_as_gain_unless_a_plane_is_determined() {
+        assert_eq!(relief_tail(0.0, 0.04, 0.0), 1.0);
+        // One relief σ off: half the weight; three: a tenth.
+        assert!((relief_tail(0.2, 0.04, 0.0) - 0.5).abs() < 1e-12);
+        assert!((relief_tail(-0.6, 0.04, 0.0) - 0.1).abs() < 1e-12);
+        // A determined plane keeps the fit.
+        assert_eq!(relief_tail(0.6, 0.04, 1.0), 1.0);
+        assert!((relief_tail(0.6, 0.04, 0.5) - 0.55).abs() < 1e-12);
+        // Nothing to weigh by: the fit stands.
+        assert_eq!(relief_tail(f64::NAN, 0.04, 0.0), 1.0);
+        assert_eq!(relief_tail(0.3, 0.0, 0.0), 1.0);
+        assert_eq!(
+            relief_tail(0.3, 0.04, f64::NAN),
+            relief_tail(0.3, 0.04, 0.0)
+        );
     }
 
     #[test]
