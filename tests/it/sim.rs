@@ -268,10 +268,13 @@ fn recon_of_a_recorded_dive_over_a_rough_bed_stays_near_the_truth() {
             bathyplan::lakebed::Lakebed::PaperSite,
             "paper-site",
             "[10,25],\"end\":[90,25]",
-            [1.05, 2.2, 2.0],
-            // 0.94 measured (the undetermined gain's spread; recon4's tilt variance 0.90;
+            // Measured 0.65 / 1.68 / 1.68 m (recon10b's gain fits weighed by the relief they
+            // would need: was 0.70 / 1.86 / 1.87).
+            [1.0, 2.0, 1.9],
+            // 0.92 measured (0.93 before recon10b: its smaller gains leave the far range less
+            // spread; 0.94 with the undetermined gain's spread, recon4's tilt variance 0.90;
             // was 0.73).
-            0.92,
+            0.9,
         ),
         (
             bathyplan::lakebed::Lakebed::built_in("ridge").unwrap(),

@@ -488,6 +488,11 @@ fn terrain_report() {
 /// before (channels 0.85 → 0.86). `recon8b`: each shading ratio averaged with the preceding
 /// pings' at the same range over 1 m of track (`cross_ping_window`; speckle is independent
 /// ping to ping): every class the same or better (gentle 1.21 → 1.12, terraces 0.74 → 0.72).
+/// `recon10b`: a gain fit whose anchor miss lies beyond the relief the prior expects is
+/// weighed by a Cauchy tail at that relief (such fits are relief, one-sided, and bend the far
+/// range ~17 m per unit log gain): channels 0.85 → 0.82 with its far bias +0.29 → +0.22,
+/// gentle 1.12 → 1.06, moderate 0.80 → 0.77, rugged 0.70 → 0.69 (its 20–30 m bias −0.11 →
+/// −0.13), planes identical.
 pub const BOUNDS: [(&str, f64, f64, f64, f64); 11] = [
     // 0.10 m absolute (0.12 before the cross-ping average; checked < 0.2 below) / bias 0.01 /
     // 100 %.
@@ -506,18 +511,18 @@ pub const BOUNDS: [(&str, f64, f64, f64, f64); 11] = [
     // the 10° Wiener shrink; recon8a: a clamp about the DVL plane fixes planes but breaks the
     // ridge and paper-site recordings, whose flanks the DVL cannot tell from a plane).
     ("plane-25", 0.52, 6.6, 0.95, 1.0),
-    // 1.12 (0.99-1.21; recon7b 1.21, was 1.51) / 0.02 / 100 %: 0.17 m against a flat guess
-    // of 0.15 m.
-    ("fractal-gentle", 1.25, 0.2, 0.9, 1.0),
-    // 0.80 (0.70-0.84; was 1.04) / 0.05 / 95 %.
-    ("fractal-moderate", 0.86, 0.2, 0.94, 1.0),
-    // 0.70 (0.63-0.77; was 1.01) / 0.11 / 92 % (was 87 %).
+    // 1.06 (1.03-1.12; recon8b 1.12, recon7b 1.21, was 1.51) / 0.01 / 100 %: 0.16 m against a
+    // flat guess of 0.15 m.
+    ("fractal-gentle", 1.15, 0.2, 0.9, 1.0),
+    // 0.77 (0.66-0.82; 0.80 before recon10b, was 1.04) / 0.04 / 95 %.
+    ("fractal-moderate", 0.83, 0.2, 0.94, 1.0),
+    // 0.69 (0.63-0.76; was 1.01) / 0.13 / 92 % (was 87 %).
     ("fractal-rugged", 0.76, 0.2, 0.9, 1.0),
-    // 0.85 (0.62-1.15; recon6 0.85, was 1.08) / 0.29 (was 0.50) / 90 %.
-    ("channels", 0.92, 0.4, 0.88, 1.0),
-    // 0.72 (0.67-0.75; was 0.93) / 0.01 / 97 %.
+    // 0.82 (0.60-1.12; recon6 0.85, was 1.08) / 0.22 (0.29 before recon10b, was 0.50) / 90 %.
+    ("channels", 0.88, 0.3, 0.88, 1.0),
+    // 0.72 (0.67-0.75; was 0.93) / 0.01 / 96 %.
     ("terraces", 0.78, 0.2, 0.9, 1.0),
-    // 0.63 (0.57-0.82; was 0.97) / 0.08 / 96 %.
+    // 0.62 (0.55-0.81; was 0.97) / 0.08 / 96 %.
     ("mixed", 0.68, 0.2, 0.93, 1.0),
 ];
 

@@ -133,16 +133,16 @@ pub fn compare(bed: &Lakebed, seed: u64, cfg: &ReconConfig, independent: bool) -
 
 /// Map RMSE / flat-guess RMSE and map RMSE / track-only map RMSE the sidescan must beat on
 /// the classes where it adds most, from seeds 1-3 with the points delivered to 20 m
-/// (recon/flat 0.52-0.57 rugged, 0.11-0.21 terraces, 0.35-0.40 mixed; recon/track 0.57-0.60,
-/// 0.16-0.28, 0.38-0.43; to 30 m they were 0.59-0.76 / 0.17-0.30 / 0.40-0.51), with room for
-/// another seed (seed 4, which the test flies: 0.47 / 0.26 / 0.29 and 0.61 / 0.37 / 0.43).
+/// (recon/flat 0.51-0.57 rugged, 0.13-0.21 terraces, 0.35-0.39 mixed; recon/track 0.56-0.62,
+/// 0.18-0.28, 0.38-0.42; to 30 m they were 0.59-0.76 / 0.17-0.30 / 0.40-0.51), with room for
+/// another seed (seed 4, which the test flies: 0.47 / 0.24 / 0.28 and 0.61 / 0.34 / 0.42).
 const MAP_BOUNDS: [(&str, f64, f64); 3] = [
     ("fractal-rugged", 0.7, 0.75),
     ("terraces", 0.35, 0.45),
     ("mixed", 0.5, 0.55),
 ];
 
-/// The map's 2σ must cover most of its error (seeds 1-3: 77-95 %; seed 4: 73 / 91 / 86 %;
+/// The map's 2σ must cover most of its error (seeds 1-3: 75-95 %; seed 4: 75 / 87 / 85 %;
 /// 6-13 % when the points' errors are taken as independent, `terrain_map_report`).
 const MIN_IN_2SIGMA: f64 = 0.7;
 
