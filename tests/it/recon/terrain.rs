@@ -568,6 +568,17 @@ pub fn check(
     }
 }
 
+/// Mean error of the scored points between `lo` and `hi` m from the vehicle on side `side`
+/// (−1 port, +1 starboard; see `BandErrors::samples`).
+fn side_bias(samples: &[[f64; 6]], lo: f64, hi: f64, side: f64) -> f64 {
+    let v: Vec<f64> = samples
+        .iter()
+        .filter(|s| s[0] >= lo && s[0] < hi && s[4] == side)
+        .map(|s| s[1])
+        .collect();
+    v.iter().sum::<f64>() / v.len().max(1) as f64
+}
+
 /// Per band the RMSE over the flat guess's, and the all-points ratio (a NaN band: no
 /// relief there, e.g. the level plane).
 fn band_ratios(name: &str, e: &BandErrors) -> String {
@@ -627,28 +638,14 @@ fn terrain_diag() {
             for (sd, name) in [(-1.0, ""), (1.0, " |")] {
                 line += name;
                 for &(lo, hi) in &BANDS {
-                    let v: Vec<f64> = e
-                        .samples
-                        .iter()
-                        .filter(|s| s[0] >= lo && s[0] < hi && s[4] == sd)
-                        .map(|s| s[1])
-                        .collect();
-                    line += &format!(" {:+.2}", v.iter().sum::<f64>() / v.len().max(1) as f64);
+                    line += &format!(" {:+.2}", side_bias(&e.samples, lo, hi, sd));
                 }
             }
             eprintln!("{line}");
         }
         eprintln!("{}", calibration_summary(pooled));
         for (b, &(lo, hi)) in BANDS.iter().enumerate() {
-            let side_bias = |sd: f64| {
-                let v: Vec<f64> = pooled
-                    .samples
-                    .iter()
-                    .filter(|s| s[0] >= lo && s[0] < hi && s[4] == sd)
-                    .map(|s| s[1])
-                    .collect();
-                v.iter().sum::<f64>() / v.len().max(1) as f64
-            };
+            let side_bias = |sd: f64| side_bias(&pooled.samples, lo, hi, sd);
             let dep_bias = |deeper: bool| {
                 let v: Vec<f64> = pooled
                     .samples
