@@ -138,15 +138,10 @@ fn exact_map(
 ) -> Result<(GridMap, Hyper), BuildError> {
     let (fixed, seed) = (req.fixed.clone(), req.seed);
     let raw = TrainingSet::from_points(points);
-    // As the binned map does: errors shared within the error length, or the shorter length
-    // scale.
+    // Errors shared within the same radius as the binned map's (`MapConfig::error_radius`).
     let shared = |hs: &[&Hyper]| {
         let mut d = raw.clone();
-        let l = hs
-            .iter()
-            .flat_map(|h| h.length_scales[..2].iter())
-            .fold(f64::INFINITY, |a, &b| a.min(b));
-        d.share_errors(mc.point_error_length.min(l));
+        d.share_errors(mc.error_radius(Hyper::shortest_xy_length(hs.iter().copied())));
         d
     };
     let cells: Vec<[f64; 3]> = (0..grid.len())

@@ -125,6 +125,15 @@ impl Default for MapConfig {
 }
 
 impl MapConfig {
+    /// The radius (m) within which the errors of points with their own noise variance are
+    /// shared, for a map whose shortest horizontal length scale is `shortest_length`:
+    /// `point_error_length`, never wider than that length scale (an error correlated over more
+    /// than ℓ is already one error per ℓ to the GP, and a wider disc would smooth away relief
+    /// it can resolve).
+    pub fn error_radius(&self, shortest_length: f64) -> f64 {
+        self.point_error_length.min(shortest_length)
+    }
+
     /// Check values that parse but make no sense; the error names the key (`map.KEY`).
     pub fn validate(&self) -> Result<(), String> {
         let pos = |v: f64, k: &str| crate::validate::positive(&format!("map.{k}"), v);

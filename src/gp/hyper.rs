@@ -35,6 +35,14 @@ impl Hyper {
         }
     }
 
+    /// The shortest horizontal length scale (ℓx, ℓy) of any of `hs`, m (∞ for none): what
+    /// sizes a map's bins, tiles and error discs.
+    pub fn shortest_xy_length<'a>(hs: impl IntoIterator<Item = &'a Hyper>) -> f64 {
+        hs.into_iter()
+            .flat_map(|h| h.length_scales.iter().take(2))
+            .fold(f64::INFINITY, |a, &b| a.min(b))
+    }
+
     /// Number of input dimensions (2 plain, 3 augmented).
     pub fn dim(&self) -> usize {
         self.length_scales.len()

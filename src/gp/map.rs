@@ -130,10 +130,7 @@ impl DepthMap {
         if grid.is_empty() {
             return Err(GpError::Invalid("empty grid".into()));
         }
-        let lmin = hyper.length_scales[..2]
-            .iter()
-            .chain(plain.iter().flat_map(|p| p.length_scales.iter()))
-            .fold(f64::INFINITY, |a, &b| a.min(b));
+        let lmin = Hyper::shortest_xy_length(std::iter::once(&hyper).chain(&plain));
         let side = cfg.tile_size.min(cfg.tile_length_scales * lmin);
         let factor = ((cfg.bin_length_scales * lmin / cfg.bin_size).floor() as i64).max(1);
         let tile = ((side / grid.res).round() as usize).max(1);
@@ -171,9 +168,7 @@ impl DepthMap {
             }
         };
         let inducing_noise = first.noise_std.powi(2);
-        // Errors correlated over more than a length scale are already one error per length
-        // scale to the GP: the disc never needs to be wider.
-        let error_radius = cfg.point_error_length.min(lmin);
+        let error_radius = cfg.error_radius(lmin);
         let mut fine = Bins::new(cfg.bin_size);
         fine.set_error_radius(error_radius);
         let mut bins = Bins::new(cfg.bin_size * factor as f64);

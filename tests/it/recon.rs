@@ -235,72 +235,33 @@ fn iver2_pings() -> Option<Vec<Ping>> {
 fn iver2_nadir_matches_depth_plus_altitude_and_depths_are_plausible() {
     let Some(pings) = iver2_pings() else { return };
     let frame = LocalFrame::new(LatLon::new(48.44545, -68.827935));
-    let mut r = Reconstructor::new(ReconConfig::default(), frame);
-    let mut pts = Vec::new();
-    let mut nadir = std::collections::HashMap::new();
-    for ping in &pings {
-        if let Some(pose) = r.pose_from_ping(ping) {
-            let key = ping.t_us;
-            nadir.insert(
-                key,
-                (pose.x, pose.y, pose.depth + pose.altitude.unwrap(), pose),
-            );
-            r.push_ping_into(ping, &pose, &[], &mut pts);
-        }
-    }
-    r.finish(&mut pts);
-    let st = r.stats();
+    let run = iver2_run(&pings, ReconConfig::default(), frame);
+    let (pts, st) = (&run.pts, run.stats);
     // Every ping with navigation is used: the sonar's first return agrees with the
     // altimeter on all of them (the cross-check drops none).
-    assert_eq!(nadir.len(), 460);
+    assert_eq!(run.pings_with_pose, 460);
     assert_eq!(st.pings_used, 460, "{st:?}");
     assert_eq!(st.dropped_nadir_mismatch, 0);
     // Points within 4 m of nadir (either side, along the tilted fan) sit at depth +
     // altitude: median difference under 20 cm, 90 % within 70 cm (measured 0.12 / 0.38 m).
     let mut near = Vec::new();
     let mut swath = Vec::new();
-    let mut bands: [Vec<(f64, f64)>; 5] = Default::default();
-    for p in &pts {
-        let key = (p.t.unwrap() * 1e6).round() as u64;
-        let Some(&(_, _, z0, pose)) = nadir
-            .get(&key)
-            .or_else(|| nadir.get(&(key + 1)))
-            .or_else(|| nadir.get(&(key - 1)))
-        else {
-            panic!("point with no ping at t={:?}", p.t);
-        };
-        // Across-track distance: perpendicular to the heading.
-        let (sh, ch) = pose.heading.to_radians().sin_cos();
-        let across = ((p.x - pose.x) * ch - (p.y - pose.y) * sh).abs();
+    for (p, &(across, dz, _)) in pts.iter().zip(&run.samples) {
         if across < 4.0 {
-            near.push((p.depth - z0).abs());
+            near.push(dz.abs());
         }
         if across < 15.0 {
             swath.push(p.depth);
-        }
-        if let Some(b) = [5.0, 10.0, 15.0, 20.0, 30.0]
-            .iter()
-            .position(|&hi| across < hi)
-        {
-            bands[b].push((p.depth - z0, p.noise_var.unwrap().sqrt()));
         }
     }
     // Point depth minus nadir depth by across-track band (issue 12): median and the points'
     // own median σ, printed.
     let mut trend = String::new();
-    for (b, v) in bands.iter_mut().enumerate() {
-        if v.is_empty() {
+    for (b, (med, s, n)) in run.band_medians().into_iter().enumerate() {
+        if n == 0 {
             continue;
         }
-        v.sort_by(|a, b| a.0.total_cmp(&b.0));
-        let med = v[v.len() / 2].0;
-        let mut sig: Vec<f64> = v.iter().map(|x| x.1).collect();
-        sig.sort_by(f64::total_cmp);
-        let s = sig[sig.len() / 2];
-        trend += &format!(
-            "band {b}: median {med:+.2} m, median σ {s:.2} m, {} points; ",
-            v.len()
-        );
+        trend += &format!("band {b}: median {med:+.2} m, median σ {s:.2} m, {n} points; ");
         // Issue 12: no trend with range beyond the points' own σ, in every band, and the
         // median within 0.5 m of the nadir near the track. Measured (recon9a, the shrink of
         // the shading-only profile weighing the slopes' model error): +0.05 / −0.14 / −0.83 /
@@ -487,17 +448,49 @@ fn recon_dead_reckons_from_a_water_linked_log() {
     assert!(pts.len() > 50_000, "{stdout}");
 }
 
-/// Per across-track band, each point's (depth − nadir, σ).
-type Bands = [Vec<(f64, f64)>; 5];
+/// The Iver2 log reconstructed with some settings.
+struct Iver2Run {
+    pts: Vec<DepthPoint>,
+    stats: bathyplan::sonar::recon::ReconStats,
+    /// Pings with navigation (each reconstructed).
+    pings_with_pose: usize,
+    /// Per point: across-track distance from its ping's vehicle position, depth − nadir
+    /// (vehicle depth + altitude at that ping), σ.
+    samples: Vec<(f64, f64, f64)>,
+    /// Seconds the reconstruction took.
+    secs: f64,
+}
 
-/// The Iver2 log reconstructed with `cfg`: its points, each point's depth − nadir (vehicle
-/// depth + altitude at its ping) and σ by across-track band (0–5 / 5–10 / 10–15 / 15–20 /
-/// 20–30 m), and the seconds the reconstruction took.
-fn iver2_bands(
-    pings: &[Ping],
-    cfg: ReconConfig,
-    frame: LocalFrame,
-) -> (Vec<DepthPoint>, Bands, f64) {
+impl Iver2Run {
+    /// Per across-track band (0–5 / 5–10 / 10–15 / 15–20 / 20–30 m): the median depth −
+    /// nadir, the points' median σ and their number (NaN medians for an empty band).
+    fn band_medians(&self) -> [(f64, f64, usize); 5] {
+        let mut bands: [Vec<(f64, f64)>; 5] = Default::default();
+        for &(across, dz, sigma) in &self.samples {
+            if let Some(b) = [5.0, 10.0, 15.0, 20.0, 30.0]
+                .iter()
+                .position(|&hi| across < hi)
+            {
+                bands[b].push((dz, sigma));
+            }
+        }
+        bands.map(|v| {
+            let median = |mut x: Vec<f64>| {
+                x.sort_by(f64::total_cmp);
+                x.get(x.len() / 2).copied().unwrap_or(f64::NAN)
+            };
+            let n = v.len();
+            (
+                median(v.iter().map(|x| x.0).collect()),
+                median(v.iter().map(|x| x.1).collect()),
+                n,
+            )
+        })
+    }
+}
+
+/// Reconstruct the Iver2 log with `cfg` (no DVL: the XTF's own navigation).
+fn iver2_run(pings: &[Ping], cfg: ReconConfig, frame: LocalFrame) -> Iver2Run {
     let mut r = Reconstructor::new(cfg, frame);
     let mut pts = Vec::new();
     let mut nadir = std::collections::HashMap::new();
@@ -510,22 +503,30 @@ fn iver2_bands(
     }
     r.finish(&mut pts);
     let secs = t0.elapsed().as_secs_f64();
-    let mut bands: Bands = Default::default();
-    for p in &pts {
-        let key = (p.t.unwrap() * 1e6).round() as u64;
-        let Some(&(z0, pose)) = nadir.get(&key).or_else(|| nadir.get(&(key + 1))) else {
-            continue;
-        };
-        let (sh, ch) = pose.heading.to_radians().sin_cos();
-        let across = ((p.x - pose.x) * ch - (p.y - pose.y) * sh).abs();
-        if let Some(b) = [5.0, 10.0, 15.0, 20.0, 30.0]
-            .iter()
-            .position(|&hi| across < hi)
-        {
-            bands[b].push((p.depth - z0, p.noise_var.unwrap().sqrt()));
-        }
+    let samples = pts
+        .iter()
+        .map(|p| {
+            let key = (p.t.unwrap() * 1e6).round() as u64;
+            let Some(&(z0, pose)) = nadir
+                .get(&key)
+                .or_else(|| nadir.get(&(key + 1)))
+                .or_else(|| nadir.get(&(key - 1)))
+            else {
+                panic!("point with no ping at t={:?}", p.t);
+            };
+            // Across-track distance: perpendicular to the heading.
+            let (sh, ch) = pose.heading.to_radians().sin_cos();
+            let across = ((p.x - pose.x) * ch - (p.y - pose.y) * sh).abs();
+            (across, p.depth - z0, p.noise_var.unwrap().sqrt())
+        })
+        .collect();
+    Iver2Run {
+        stats: r.stats(),
+        pings_with_pose: nadir.len(),
+        pts,
+        samples,
+        secs,
     }
-    (pts, bands, secs)
 }
 
 /// Analysis (run by hand: slow, and its assertions state findings, not targets): the Iver2 far
@@ -593,27 +594,22 @@ fn iver2_far_range_variants() {
     // The 20–30 m median of each variant.
     let mut far = std::collections::BTreeMap::new();
     for (name, cfg) in variants {
-        let (_, bands, _) = iver2_bands(&pings, cfg, frame);
-        let mut bands = bands.map(|v| v.into_iter().map(|x| x.0).collect::<Vec<f64>>());
-        let med: Vec<String> = bands
-            .iter_mut()
-            .map(|v| {
-                v.sort_by(f64::total_cmp);
-                v.get(v.len() / 2)
-                    .map_or("-".into(), |m| format!("{m:+.2}"))
+        let medians = iver2_run(&pings, cfg, frame).band_medians();
+        let med: Vec<String> = medians
+            .iter()
+            .map(|&(m, _, n)| {
+                if n == 0 {
+                    "-".into()
+                } else {
+                    format!("{m:+.2}")
+                }
             })
             .collect();
         eprintln!(
             "iver2 {name:<18} median depth − nadir by band: {}",
             med.join(" / ")
         );
-        far.insert(
-            name,
-            bands[4]
-                .get(bands[4].len() / 2)
-                .copied()
-                .unwrap_or(f64::NAN),
-        );
+        far.insert(name, medians[4].0);
     }
     // The findings it is run for (issue 12's note; measured −1.29 m at 20–30 m by default,
     // −0.57 without the depression feedback, −0.57 with a pattern per side, −0.23 with both,
@@ -640,14 +636,9 @@ fn iver2_diag() {
             .replace(',', "\n"),
     )
     .expect("DIAG_CFG: recon keys as TOML");
-    let (pts, mut bands, secs) = iver2_bands(&pings, cfg, frame);
+    let run = iver2_run(&pings, cfg, frame);
     let mut row = String::new();
-    for v in bands.iter_mut() {
-        v.sort_by(|a, b| a.0.total_cmp(&b.0));
-        let med = v.get(v.len() / 2).map_or(f64::NAN, |x| x.0);
-        let mut s: Vec<f64> = v.iter().map(|x| x.1).collect();
-        s.sort_by(f64::total_cmp);
-        let sig = s.get(s.len() / 2).copied().unwrap_or(f64::NAN);
+    for (med, sig, _) in run.band_medians() {
         row += &format!(
             " {med:+.2}/{sig:.2}{}",
             if med.abs() > sig { "!" } else { "" }
@@ -655,8 +646,8 @@ fn iver2_diag() {
     }
     eprintln!(
         "iver2 diag median/σ by band:{row}  ({} points, {:.2} s, {:.0} pings/s)",
-        pts.len(),
-        secs,
-        pings.len() as f64 / secs
+        run.pts.len(),
+        run.secs,
+        pings.len() as f64 / run.secs
     );
 }

@@ -211,7 +211,7 @@ struct RangeGrid {
 
 impl RangeGrid {
     fn set(&mut self, r0: f64, dr: f64, n: usize) {
-        if self.grid != (r0, dr, n) || self.at.len() != n {
+        if self.grid != (r0, dr, n) {
             self.grid = (r0, dr, n);
             self.at.clear();
             self.at.extend((0..n).map(|k| {

@@ -109,19 +109,20 @@ impl Reconstructor {
                         .map(|z| z - far.depth)
                 };
                 // Depth at the anchor rises with the gain: bisect on log(gain).
-                let (mut lo, mut hi) = (0.5f64.ln(), 2.0f64.ln());
+                // Symmetric in log gain, so the first midpoint is gain 1 exactly.
+                let (mut lo, mut hi) = (-std::f64::consts::LN_2, std::f64::consts::LN_2);
                 let m_lo = miss(self, lo.exp());
                 let mut prof_lo = std::mem::take(&mut self.prof_lo);
                 prof_lo.clone_from(&self.prof[si]);
                 let m_hi = miss(self, hi.exp());
                 match (m_lo, m_hi) {
                     (Some(m_lo), Some(m_hi)) if m_lo < 0.0 && m_hi > 0.0 => {
-                        // The first midpoint is gain 1 exactly (ln 0.5 = −ln 2).
+                        // The miss at gain 1 (the first midpoint) also weighs the fit.
                         let mut m_one = f64::NAN;
-                        for _ in 0..14 {
+                        for step in 0..14 {
                             let mid = 0.5 * (lo + hi);
                             let m = miss(self, mid.exp());
-                            if mid == 0.0 {
+                            if step == 0 {
                                 m_one = m.unwrap_or(f64::NAN);
                             }
                             match m {

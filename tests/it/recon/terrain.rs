@@ -42,16 +42,10 @@ pub struct BandErrors {
     pub samples: Vec<[f64; 6]>,
     /// Points not scored because the true bed there lies above the sonar.
     pub above_sonar: usize,
-    /// Per sample (as `samples`): how its side's gain was calibrated on the DVL anchor, as
-    /// (log gain used, [`CAL_NONE`] / [`CAL_FITTED`] / [`CAL_UNDETERMINED`] / NaN: unknown (a
-    /// warm-up ping), the profile's miss at the anchor at gain 1 (NaN unless fitted)).
-    pub calibration: Vec<[f64; 3]>,
+    /// Per sample (as `samples`): how its side's gain was calibrated on the DVL anchor
+    /// (`None`: unknown, a held-back warm-up ping).
+    pub calibration: Vec<Option<GainCalibration>>,
 }
-
-/// Codes of [`BandErrors::calibration`].
-pub const CAL_NONE: f64 = 0.0;
-pub const CAL_FITTED: f64 = 1.0;
-pub const CAL_UNDETERMINED: f64 = 2.0;
 
 impl BandErrors {
     fn add(&mut self, o: &BandErrors) {
@@ -305,14 +299,7 @@ pub fn flown(bed: &Lakebed, seed: u64, flight: Flight, cfg: &ReconConfig) -> Flo
             e.samples
                 .push([dist, err, sigma, p.depth - nadir, side, key as f64]);
             let si = usize::from(side > 0.0);
-            e.calibration.push(match cal_of.get(&key).map(|c| c[si]) {
-                Some(GainCalibration::NoAnchor) => [0.0, CAL_NONE, f64::NAN],
-                Some(GainCalibration::Calibrated { log_gain, miss, .. }) => {
-                    [log_gain, CAL_FITTED, miss]
-                }
-                Some(GainCalibration::Undetermined { .. }) => [0.0, CAL_UNDETERMINED, f64::NAN],
-                None => [f64::NAN; 3],
-            });
+            e.calibration.push(cal_of.get(&key).map(|c| c[si]));
         }
     }
     let mut track: Vec<DepthPoint> = at
@@ -661,7 +648,7 @@ fn terrain_diag() {
             };
             let (dn, up) = (dep_bias(true), dep_bias(false));
             // Bias (and RMSE, n) by how the side's gain was calibrated on its DVL anchor.
-            let by_cal = |f: &dyn Fn(&[f64; 3]) -> bool| {
+            let by_cal = |f: &dyn Fn(&Option<GainCalibration>) -> bool| {
                 let v: Vec<f64> = pooled
                     .samples
                     .iter()
@@ -679,8 +666,8 @@ fn terrain_diag() {
             };
             let mut cal = format!(
                 "  band {b}: gain none {} | undetermined {} | fitted, by log gain:",
-                by_cal(&|c| c[1] == CAL_NONE),
-                by_cal(&|c| c[1] == CAL_UNDETERMINED)
+                by_cal(&|c| matches!(c, Some(GainCalibration::NoAnchor))),
+                by_cal(&|c| matches!(c, Some(GainCalibration::Undetermined { .. })))
             );
             const EDGES: [f64; 8] = [-1.0, -0.02, 0.0, 0.01, 0.02, 0.04, 0.1, 1.0];
             for w in EDGES.windows(2) {
@@ -688,7 +675,10 @@ fn terrain_diag() {
                     " [{:+.2},{:+.2}) {}",
                     w[0],
                     w[1],
-                    by_cal(&|c| c[1] == CAL_FITTED && c[0] >= w[0] && c[0] < w[1])
+                    by_cal(
+                        &|c| matches!(c, Some(GainCalibration::Calibrated { log_gain, .. })
+                        if *log_gain >= w[0] && *log_gain < w[1])
+                    )
                 );
             }
             eprintln!("{cal}");
@@ -784,20 +774,26 @@ fn terrain_diag() {
 /// DVL anchor, undetermined, or without an anchor; quantiles of the log gain used and of the
 /// profile's miss at the anchor at gain 1 (fitted sides).
 fn calibration_summary(e: &BandErrors) -> String {
-    let mut sides: std::collections::HashMap<(u64, i8), [f64; 3]> = Default::default();
+    let mut sides: std::collections::HashMap<(u64, i8), GainCalibration> = Default::default();
     for (s, c) in e.samples.iter().zip(&e.calibration) {
-        if !c[1].is_nan() {
+        if let Some(c) = c {
             sides.insert((s[5] as u64, s[4] as i8), *c);
         }
     }
     let n = sides.len().max(1) as f64;
-    let share = |code: f64| 100.0 * sides.values().filter(|c| c[1] == code).count() as f64 / n;
-    let quantiles = |k: usize| {
-        let mut v: Vec<f64> = sides
-            .values()
-            .filter(|c| c[1] == CAL_FITTED && c[k].is_finite())
-            .map(|c| c[k])
-            .collect();
+    let share = |f: &dyn Fn(&GainCalibration) -> bool| {
+        100.0 * sides.values().filter(|c| f(c)).count() as f64 / n
+    };
+    // Over the fitted sides: (log gain used, miss at gain 1).
+    let fitted: Vec<(f64, f64)> = sides
+        .values()
+        .filter_map(|c| match *c {
+            GainCalibration::Calibrated { log_gain, miss, .. } => Some((log_gain, miss)),
+            _ => None,
+        })
+        .collect();
+    let quantiles = |pick: fn(&(f64, f64)) -> f64| {
+        let mut v: Vec<f64> = fitted.iter().map(pick).filter(|x| x.is_finite()).collect();
         if v.is_empty() {
             return "-".to_string();
         }
@@ -815,11 +811,11 @@ fn calibration_summary(e: &BandErrors) -> String {
     format!(
         "  gain: {} sides, fitted {:.0} %, undetermined {:.0} %, no anchor {:.0} %; fitted log gain q05/25/50/75/95 {}; miss at gain 1 {}",
         sides.len(),
-        share(CAL_FITTED),
-        share(CAL_UNDETERMINED),
-        share(CAL_NONE),
-        quantiles(0),
-        quantiles(2)
+        share(&|c| matches!(c, GainCalibration::Calibrated { .. })),
+        share(&|c| matches!(c, GainCalibration::Undetermined { .. })),
+        share(&|c| matches!(c, GainCalibration::NoAnchor)),
+        quantiles(|f| f.0),
+        quantiles(|f| f.1)
     )
 }
 
