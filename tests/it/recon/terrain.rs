@@ -629,6 +629,75 @@ fn terrain_diag() {
                 }
             }
             eprintln!("{line}");
+            // The same by line (the first and second half of the flight's pings).
+            let (t0, t1) = e
+                .samples
+                .iter()
+                .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), s| {
+                    (a.min(s[5]), b.max(s[5]))
+                });
+            let mid = 0.5 * (t0 + t1);
+            for (ln, first) in [(1, true), (2, false)] {
+                let part: Vec<[f64; 6]> = e
+                    .samples
+                    .iter()
+                    .filter(|s| (s[5] < mid) == first)
+                    .copied()
+                    .collect();
+                let mut line = format!("    line {ln}, port | stbd:");
+                for (sd, name) in [(-1.0, ""), (1.0, " |")] {
+                    line += name;
+                    for &(lo, hi) in &BANDS {
+                        line += &format!(" {:+.2}", side_bias(&part, lo, hi, sd));
+                    }
+                }
+                eprintln!("{line}");
+            }
+            // `DIAG_DUMP=seed,fraction,side`: one ping's points (range, depth − nadir, error).
+            if let Ok(d) = std::env::var("DIAG_DUMP") {
+                let v: Vec<f64> = d.split(',').map(|x| x.parse().unwrap()).collect();
+                if v[0] as usize == k + 1 {
+                    let want = t0 + (t1 - t0) * v[1];
+                    let key = e
+                        .samples
+                        .iter()
+                        .map(|s| s[5])
+                        .min_by(|a, b| (a - want).abs().total_cmp(&(b - want).abs()))
+                        .unwrap();
+                    let mut pts: Vec<&[f64; 6]> = e
+                        .samples
+                        .iter()
+                        .filter(|s| s[5] == key && s[4] == v[2])
+                        .collect();
+                    pts.sort_by(|a, b| a[0].total_cmp(&b[0]));
+                    let mut last = -1.0;
+                    let mut line = format!("    dump key {key}: u est truth |");
+                    for s in pts {
+                        if s[0] - last >= 1.0 {
+                            last = s[0];
+                            line += &format!(" {:.0}:{:+.1}/{:+.1}", s[0], s[3], s[3] - s[1]);
+                        }
+                    }
+                    eprintln!("{line}");
+                }
+            }
+            // Bias at 15-30 m by eighth of the flight (port | stbd).
+            let mut line = "    15-30 m by eighth, port | stbd:".to_string();
+            for sd in [-1.0, 1.0] {
+                for q in 0..8 {
+                    let a = t0 + (t1 - t0) * q as f64 / 8.0;
+                    let b = t0 + (t1 - t0) * (q + 1) as f64 / 8.0;
+                    let v: Vec<f64> = e
+                        .samples
+                        .iter()
+                        .filter(|s| s[0] >= 15.0 && s[4] == sd && s[5] >= a && s[5] <= b)
+                        .map(|s| s[1])
+                        .collect();
+                    line += &format!(" {:+.2}", v.iter().sum::<f64>() / v.len().max(1) as f64);
+                }
+                line += " |";
+            }
+            eprintln!("{line}");
         }
         eprintln!("{}", calibration_summary(pooled));
         for (b, &(lo, hi)) in BANDS.iter().enumerate() {
