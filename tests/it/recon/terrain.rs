@@ -176,7 +176,20 @@ pub fn flown(bed: &Lakebed, seed: u64, flight: Flight, cfg: &ReconConfig) -> Flo
     // Per ping inverted on its own push (not a held-back warm-up ping): its gain calibration.
     let mut cal_of: std::collections::HashMap<u64, [GainCalibration; 2]> = Default::default();
     let mut t = 1_700_000_000_000_000u64;
-    for line in 0..flight.lines {
+    // Analysis: `DIAG_PRELEARN` flies one line over a level bed 1 km away first (the beam
+    // pattern and range gain learned on flat ground), its points discarded.
+    let pre = usize::from(std::env::var("DIAG_PRELEARN").is_ok());
+    let flat_bed = Lakebed::Flat {
+        depth: bed.depth(cx, cy).unwrap_or(10.0),
+    };
+    for line_k in 0..flight.lines + pre {
+        let prelearn = line_k < pre;
+        let line = line_k.saturating_sub(pre);
+        if line_k == pre {
+            pts.clear();
+        }
+        let bed: &Lakebed = if prelearn { &flat_bed } else { bed };
+        let cx = if prelearn { cx + 1000.0 } else { cx };
         let off = (line as f64 - 0.5 * (flight.lines as f64 - 1.0)) * 25.0;
         let dir = if line % 2 == 0 { 1.0 } else { -1.0 };
         let heading = if dir > 0.0 {
@@ -209,6 +222,26 @@ pub fn flown(bed: &Lakebed, seed: u64, flight: Flight, cfg: &ReconConfig) -> Flo
                     0.0,
                 ],
             };
+            // Analysis: `DIAG_ECHO=t_us`: that ping's noise-free starboard echo over the flat
+            // bed at the nadir depth, per slant range (what the shading inversion should read).
+            if std::env::var("DIAG_ECHO")
+                .ok()
+                .and_then(|v| v.parse::<u64>().ok())
+                == Some(t)
+            {
+                let a = sonar.echo(&vp, bed, 1.0);
+                let flat = Lakebed::Flat { depth: z };
+                let b = sonar.echo(&vp, &flat, 1.0);
+                let n = a.len();
+                let mut line = format!("    echo: bed {z:.2} sonar {d:.2} m; r:I/I_flat");
+                for k in (0..n).step_by(n / 30) {
+                    let r = 30.0 * (k as f64 + 0.5) / n as f64;
+                    if let (Some(x), Some(y)) = (a[k], b[k]) {
+                        line += &format!(" {r:.1}:{:.2}", x / y);
+                    }
+                }
+                eprintln!("{line}");
+            }
             let sp = sonar.ping(&vp, bed, &mut rng);
             let m = dvl_model::measure(&dvl_s, &vp, bed, &mut rng);
             let valid: Vec<f64> = m.beam_range.iter().flatten().copied().collect();
