@@ -42,6 +42,26 @@ pub fn regional_length(determined: f64) -> f64 {
     REGIONAL_LENGTH / (1.0 - determined).max(REGIONAL_LENGTH / MAX_REGIONAL_LENGTH)
 }
 
+/// [`regional_length`] `length` held to what the bed's cross-track curvature `curvature`
+/// (1/m, the DVL footprints', [`super::relief::ReliefStats::curvature`]) leaves of a rigid
+/// regional slope of spread `regional_var`: the distance over which the curvature changes the
+/// slope by that spread, `σ_g/|κ|` (never below [`REGIONAL_LENGTH`]).
+///
+/// Why: the DVL's tilt holding along the track does not tell a plane from a ridge's flank
+/// (the simulator's ridge: `tilt_determined` 0.99 all dive), but its four beams do: on a
+/// plane the fore and aft beams' depth lies on the port–starboard chord, on a flank it does
+/// not. With the slopes' depression term (`integrate`) the shading no longer pulls a rigid
+/// tilt back toward flat, and on the ridge the flank's tilt carried 300 m across the swath
+/// made the near track 0.43 → 0.47 m; held to its curvature (~15 m there, 100–300 m on the
+/// planes) 0.32 m.
+pub fn curved_length(length: f64, regional_var: f64, curvature: f64) -> f64 {
+    let k = curvature.abs();
+    if !(k > 0.0 && regional_var.is_finite() && regional_var > 0.0) {
+        return length;
+    }
+    length.min((regional_var.sqrt() / k).max(REGIONAL_LENGTH))
+}
+
 /// Prior of bed relief, from [`super::relief::ReliefStats`].
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct ReliefPrior {
@@ -61,6 +81,10 @@ pub struct Obs {
     /// Measured dz/du (NaN: none), and its variance.
     pub slope: f64,
     pub slope_var: f64,
+    /// How the measured slope depends on the depth itself (the row `h = [slope_z, 1, 1]`; 0:
+    /// not at all): a shading slope read at an assumed depression is off in proportion to
+    /// the bed's departure from it (see `integrate`).
+    pub slope_z: f64,
     /// Measured depth relative to the nadir anchor (NaN: none), and its variance.
     pub z: f64,
     pub z_var: f64,
@@ -74,12 +98,16 @@ type S3 = [f64; 6];
 /// `[a, b, φ, ψ]`; the rest of the matrix is 0 or 1).
 type Step = [f64; 4];
 
-/// `P·hᵀ` for the two measurement rows used: the slope (`[0, 1, 1]`) or the depth
+/// `P·hᵀ` for the two measurement rows used: the slope (`[hz, 1, 1]`) or the depth
 /// (`[1, 0, 0]`).
 #[inline]
-fn p_h(p: &S3, slope: bool) -> V3 {
+fn p_h(p: &S3, slope: bool, hz: f64) -> V3 {
     if slope {
-        [p[1] + p[2], p[3] + p[4], p[4] + p[5]]
+        [
+            hz * p[0] + p[1] + p[2],
+            hz * p[1] + p[3] + p[4],
+            hz * p[2] + p[4] + p[5],
+        ]
     } else {
         [p[0], p[1], p[2]]
     }
@@ -94,17 +122,16 @@ struct Upd {
     innov: f64,
 }
 
-/// The measurement rows: slope `h = [0, 1, 1]`, depth `h = [1, 0, 0]`.
-const H_SLOPE: V3 = [0.0, 1.0, 1.0];
+/// The depth measurement row `h = [1, 0, 0]` (a slope row is `[slope_z, 1, 1]`).
 const H_DEPTH: V3 = [1.0, 0.0, 0.0];
 
-/// Scalar update of `(x, p)` with a slope (`h = [0, 1, 1]`) or depth (`h = [1, 0, 0]`)
+/// Scalar update of `(x, p)` with a slope (`h = [hz, 1, 1]`) or depth (`h = [1, 0, 0]`)
 /// measurement `y` of variance `r`; returns what the backward pass needs of it.
 #[inline]
-fn update(x: &mut V3, p: &mut S3, slope: bool, y: f64, r: f64) -> Upd {
-    let ph = p_h(p, slope);
+fn update(x: &mut V3, p: &mut S3, slope: bool, hz: f64, y: f64, r: f64) -> Upd {
+    let ph = p_h(p, slope, hz);
     let (hx, hph) = if slope {
-        (x[1] + x[2], ph[1] + ph[2])
+        (hz * x[0] + x[1] + x[2], hz * ph[0] + ph[1] + ph[2])
     } else {
         (x[0], ph[0])
     };
@@ -292,10 +319,10 @@ impl Smoother {
             p[5] += q[4];
             let mut upd = [Upd::default(); 2];
             if o.slope.is_finite() && o.slope_var.is_finite() && o.slope_var > 0.0 {
-                upd[0] = update(&mut x, &mut p, true, o.slope, o.slope_var);
+                upd[0] = update(&mut x, &mut p, true, o.slope_z, o.slope, o.slope_var);
             }
             if o.z.is_finite() && o.z_var.is_finite() && o.z_var > 0.0 {
-                upd[1] = update(&mut x, &mut p, false, o.z, o.z_var);
+                upd[1] = update(&mut x, &mut p, false, 0.0, o.z, o.z_var);
             }
             self.zf.push(x[0]);
             self.pf0.push([p[0], p[1], p[2]]);
@@ -320,7 +347,8 @@ impl Smoother {
                 adjoint_update(&mut lam, &mut big, H_DEPTH, &ud);
             }
             if us.inv_s != 0.0 {
-                adjoint_update(&mut lam, &mut big, H_SLOPE, &us);
+                let h = [obs[k].slope_z, 1.0, 1.0];
+                adjoint_update(&mut lam, &mut big, h, &us);
             }
             adjoint_transition(&mut lam, &mut big, &self.f[k]);
         }
@@ -365,6 +393,12 @@ mod tests {
                             f64::NAN
                         },
                         slope_var: rng.random_range(1e-4..0.05),
+                        // Half the cases with slopes read off a depth (see `Obs::slope_z`).
+                        slope_z: if case % 2 == 1 {
+                            -rng.random_range(0.0..0.5)
+                        } else {
+                            0.0
+                        },
                         z: if anchor {
                             rng.random_range(-1.0..1.0)
                         } else {
@@ -416,7 +450,7 @@ mod tests {
                         .copy_from(&kj.transpose());
                 }
             }
-            // Measurements: slope rows [0, 1, 1], depth rows [1, 0, 0].
+            // Measurements: slope rows [slope_z, 1, 1], depth rows [1, 0, 0].
             let mut rows: Vec<(usize, bool, f64, f64)> = Vec::new();
             for (k, o) in obs.iter().enumerate() {
                 if o.slope.is_finite() {
@@ -431,6 +465,7 @@ mod tests {
             let (mut y, mut r) = (DVector::<f64>::zeros(m), DMatrix::<f64>::zeros(m, m));
             for (i, &(k, slope, v, var)) in rows.iter().enumerate() {
                 if slope {
+                    h[(i, 3 * k)] = obs[k].slope_z;
                     h[(i, 3 * k + 1)] = 1.0;
                     h[(i, 3 * k + 2)] = 1.0;
                 } else {
@@ -462,6 +497,7 @@ mod tests {
                 u: k as f64 * 0.25,
                 slope: 0.1,
                 slope_var: 1e-6,
+                slope_z: 0.0,
                 z: f64::NAN,
                 z_var: f64::NAN,
             })
@@ -489,6 +525,7 @@ mod tests {
                 u: k as f64 * 0.25,
                 slope: f64::NAN,
                 slope_var: f64::NAN,
+                slope_z: 0.0,
                 z: if k == 20 { 0.5 } else { f64::NAN },
                 z_var: 1e-4,
             })
@@ -526,6 +563,7 @@ mod tests {
                 u: k as f64 * 0.5,
                 slope: if k % 2 == 0 { 3.0 } else { -2.0 },
                 slope_var: 1e6,
+                slope_z: 0.0,
                 z: f64::NAN,
                 z_var: f64::NAN,
             })

@@ -35,6 +35,8 @@ struct Pass<'a> {
     gain_cos_p: f64,
     floor: f64,
     sin_cone: f64,
+    /// Weight of the depression term of the slopes given to the fusion (see `step`).
+    depression_term: f64,
     tan_max: f64,
     /// Depressions (as tan β) beyond which the facing limit is steeper than `tan_max`
     /// (`face_limit` is its own inverse): from here in the limit must be worked out.
@@ -95,6 +97,7 @@ impl<'a> Pass<'a> {
             gain_cos_p: gain * g.cos_p,
             floor: cfg.pattern_floor * pat.peak(),
             sin_cone: cfg.nadir_cone_deg.to_radians().sin(),
+            depression_term: r.depression_term,
             tan_max: cfg.max_slope_deg.to_radians().tan(),
             face_from: face_limit(cfg.max_slope_deg.to_radians().tan()),
             max_u: if cfg.max_ground_range > 0.0 {
@@ -167,6 +170,7 @@ impl<'a> Pass<'a> {
             self.water += 1;
         }
         let (mut m_slope, mut m_tan2) = (f64::NAN, 0.0f64);
+        let mut m_z = 0.0f64;
         // The model error's numerator (see below) and the squared ground range it is over.
         let (mut m_model, mut uu2) = (0.0f64, 1.0f64);
         if sin_b >= self.sin_cone {
@@ -224,6 +228,24 @@ impl<'a> Pass<'a> {
                     // For the fusion: the raw slope (it has its own prior); its noise is
                     // worked out after the step, which it needs.
                     m_slope = -t_raw;
+                    // The slope was read at the depression of `v_ref`; a bed `δv` deeper
+                    // reads (1 + γ)·δv/u flatter (the model error above, as an angle;
+                    // × sec²α in tan α). Clamped (`depression_feedback`), `v_ref` holds a
+                    // tilted plane's far range near the flat bed through nadir, and every
+                    // slope there reads the tilt away (plane-25: 2° for 25° at 25 m). The
+                    // fusion, which knows the depth better (the DVL's tilt, held rigid across
+                    // the swath where it is determined), is told so: the slope it gets is
+                    // `s + g − a·(z − z_ref)`, a row `[−a, 1, 1]` of its state. This leaves
+                    // the tilt itself (z ∝ u) to the anchors and the regional prior, as it
+                    // should (a plane's shading `cos θ = d⊥/r` does not show its tilt), so
+                    // it is weighed by how far the DVL has determined the tilt: elsewhere
+                    // nothing pins that direction (everywhere, the simulator's paper site
+                    // went from 1.68 to 2.06 m at 10–20 m).
+                    if self.depression_term > 0.0 {
+                        let a = self.depression_term * (1.0 + gam) * (1.0 + t_raw * t_raw) / uu;
+                        m_slope -= a * (v_ref - g.v0);
+                        m_z = -a / g.cos_p;
+                    }
                     if self.u_shading.is_nan() {
                         self.u_shading = u;
                     }
@@ -275,6 +297,7 @@ impl<'a> Pass<'a> {
             after_shadow: self.after_shadow,
             slope: m_slope,
             slope_var: m_var,
+            slope_z: m_z,
         });
     }
 }

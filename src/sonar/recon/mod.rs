@@ -235,6 +235,8 @@ struct ProfPt {
     /// shading says nothing) and its noise variance, for the fusion.
     slope: f64,
     slope_var: f64,
+    /// The slope's dependence on the bed's depth, `∂slope/∂depth` (see `integrate`; 0: none).
+    slope_z: f64,
     /// Depth variance from a cross-track tilt the inversion did not see (see `integrate`).
     tilt_var: f64,
 }
@@ -290,6 +292,9 @@ pub struct Reconstructor {
     smoother: Smoother,
     /// The relief prior of the ping being inverted (sets the model error of its slopes).
     cur_prior: ReliefPrior,
+    /// How far the fusion takes each shading slope as depending on the depth of its bed point
+    /// (0–1: the ping's `tilt_determined`; see `integrate`).
+    depression_term: f64,
     /// Some ping has come with DVL anchors (the cross-track slope is measured).
     dvl_seen: bool,
     /// Per side, the gain calibration of the last ping inverted.
@@ -348,6 +353,7 @@ impl Reconstructor {
                 length: 1.0,
                 regional_var: 0.0,
             },
+            depression_term: 0.0,
             dvl_seen: false,
             last_cal: [GainCalibration::NoAnchor; 2],
             obs: Vec::new(),

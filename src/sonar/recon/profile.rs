@@ -49,10 +49,23 @@ impl Reconstructor {
         };
         self.relief
             .push(g.sx, g.sy, g.sz + g.v0 * g.cos_p, cross, g.stbd);
+        if let (Some(p), Some(q), Some(h)) = (
+            foot(Side::Port),
+            foot(Side::Starboard),
+            pose.altitude.filter(|h| h.is_finite() && *h > 0.0),
+        ) {
+            self.relief
+                .push_curvature(cross_curvature(p, q, pose.depth + h));
+        }
         self.dvl_seen |= !anchors.is_empty();
         let prior = self.relief_prior();
         self.cur_prior = prior;
-        let regional_length = fuse::regional_length(self.relief.tilt_determined(g.stbd));
+        let determined = self.relief.tilt_determined(g.stbd);
+        self.depression_term = determined;
+        let mut regional_length = fuse::regional_length(determined);
+        if let Some(k) = self.relief.curvature() {
+            regional_length = fuse::curved_length(regional_length, prior.regional_var, k);
+        }
         // Between the DVL footprints the bed is not a straight line: the nadir depth
         // interpolated there is off by the relief the prior expects between them.
         var0 += bridge_var(prior, g.nadir_between.0, g.nadir_between.1);
@@ -178,6 +191,7 @@ impl Reconstructor {
                 u: p.u,
                 slope: p.slope,
                 slope_var: p.slope_var,
+                slope_z: p.slope_z,
                 z: f64::NAN,
                 z_var: f64::NAN,
             }));
@@ -564,6 +578,22 @@ fn relief_tail(miss: f64, relief: f64, determined: f64) -> f64 {
     d + (1.0 - d) / (1.0 + miss * miss / relief)
 }
 
+/// The bed's curvature across the track (1/m, positive: falling away to both sides, a crest) from the DVL's
+/// port and starboard footprints `p`, `q` and its mean depth over its four beams `mean4`
+/// (the altitude of a 4-beam DVL is the mean of its vertical ranges): the fore and aft
+/// beams' mean `z_fa = (4·mean4 − z_p − z_q)/2` is the depth at the track (a bed's along-track
+/// slope cancels between them), and `z(x) = z_fa + c·x + κx²/2` through the three gives
+/// `κ = 2·((z_p − z_fa)/b_p + (z_q − z_fa)/b_q)/(b_p + b_q)` (0 on a plane, whatever its
+/// tilt). NaN for a degenerate baseline.
+fn cross_curvature(p: &Anchor, q: &Anchor, mean4: f64) -> f64 {
+    let (bp, bq) = (p.ground_range, q.ground_range);
+    if !(bp > 0.0 && bq > 0.0) {
+        return f64::NAN;
+    }
+    let z_fa = 0.5 * (4.0 * mean4 - p.depth - q.depth);
+    2.0 * ((p.depth - z_fa) / bp + (q.depth - z_fa) / bq) / (bp + bq)
+}
+
 /// Variance of a bed's departure, at the point `p` from one end and `q` from the other,
 /// from the straight line between two depths: the local relief of `prior` as an integrated
 /// Ornstein–Uhlenbeck process, whose increments over a lag ℓ have variance
@@ -688,6 +718,38 @@ mod tests {
             relief_tail(0.3, 0.04, f64::NAN),
             relief_tail(0.3, 0.04, 0.0)
         );
+    }
+
+    #[test]
+    fn the_dvl_curvature_is_zero_on_any_plane_and_the_quadratic_s_on_a_crest() {
+        let anchor = |side, ground_range: f64, depth: f64| Anchor {
+            side,
+            ground_range,
+            depth,
+            std: 0.05,
+        };
+        // z(x) = 10 + c·x + κx²/2 across (port at x = −b_p), linear along the track: the fore
+        // and aft beams at z(0) + and − the along-track drop, which cancels.
+        for (c, k) in [
+            (0.0, 0.0),
+            (0.47, 0.0),
+            (-0.2, 0.0),
+            (0.2, 0.03),
+            (0.0, -0.01),
+        ] {
+            let z = |x: f64| 10.0 + c * x + 0.5 * k * x * x;
+            let (bp, bq) = (3.9, 5.6);
+            let (p, q) = (
+                anchor(Side::Port, bp, z(-bp)),
+                anchor(Side::Starboard, bq, z(bq)),
+            );
+            let (fore, aft) = (z(0.0) - 0.3, z(0.0) + 0.3);
+            let mean4 = (p.depth + q.depth + fore + aft) / 4.0;
+            let got = cross_curvature(&p, &q, mean4);
+            assert!((got - k).abs() < 1e-12, "c {c} κ {k}: {got}");
+        }
+        let p = anchor(Side::Port, 0.0, 10.0);
+        assert!(cross_curvature(&p, &p, 10.0).is_nan());
     }
 
     #[test]

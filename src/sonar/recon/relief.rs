@@ -26,6 +26,9 @@ pub struct ReliefStats {
     /// vector, the same on lines flown either way): (Σw, Σw·east, Σw·north, Σw·residual²), the
     /// residual being a ping's tilt less the mean before it.
     tilt: (f64, f64, f64, f64),
+    /// Forgetting sums of the bed's curvature across the track at the DVL footprints: (Σw,
+    /// Σw·κ).
+    curv: (f64, f64),
     keep: f64,
     length: f64,
     min_slope_var: f64,
@@ -42,6 +45,7 @@ impl ReliefStats {
             long: (0.0, 0.0),
             cross: (0.0, 0.0, 0.0),
             tilt: (0.0, 0.0, 0.0, 0.0),
+            curv: (0.0, 0.0),
             keep: 1.0 - 1.0 / memory.max(1.0),
             length: length.max(0.05),
             min_slope_var: min_slope_deg.to_radians().tan().powi(2),
@@ -110,6 +114,19 @@ impl ReliefStats {
                 break;
             }
         }
+    }
+
+    /// One ping's cross-track curvature at the DVL footprints (1/m).
+    pub fn push_curvature(&mut self, k: f64) {
+        if k.is_finite() {
+            self.curv.0 = self.curv.0 * self.keep + 1.0;
+            self.curv.1 = self.curv.1 * self.keep + k;
+        }
+    }
+
+    /// The recent pings' mean cross-track curvature (1/m); `None` until 10 are seen.
+    pub fn curvature(&self) -> Option<f64> {
+        (self.curv.0 >= 10.0).then(|| self.curv.1 / self.curv.0)
     }
 
     /// Spread (variance) of the regional slope across the track, from the DVL's port and
@@ -226,6 +243,21 @@ mod tests {
     }
 
     #[test]
+    fn the_curvature_is_the_recent_pings_mean() {
+        let mut s = ReliefStats::new(2.0, 1.0, 50.0);
+        for k in 0..9 {
+            s.push_curvature(0.02 + 0.01 * (k % 3) as f64 - 0.01);
+        }
+        assert_eq!(s.curvature(), None, "not before 10 pings");
+        s.push_curvature(f64::NAN);
+        assert_eq!(s.curvature(), None, "a NaN is not a ping");
+        for _ in 0..300 {
+            s.push_curvature(0.03);
+        }
+        assert!((s.curvature().unwrap() - 0.03).abs() < 1e-3);
+    }
+
+    #[test]
     fn the_cross_track_tilt_comes_from_the_dvl_footprints_only() {
         // Flat along the track, tilted 0.2 across it (as the DVL's footprints see it).
         let (mut s, mut t) = (
@@ -280,5 +312,17 @@ mod tests {
             super::super::fuse::regional_length(1.0),
             super::super::fuse::MAX_REGIONAL_LENGTH
         );
+        // A curved bed keeps its slope rigid only as far as the curvature leaves it: a 0.2
+        // spread bending 0.02 per m, 10 m; never shorter than the default, never longer
+        // than asked; no curvature, no change.
+        use super::super::fuse::{curved_length, MAX_REGIONAL_LENGTH, REGIONAL_LENGTH};
+        assert_eq!(
+            curved_length(MAX_REGIONAL_LENGTH, 0.04, 0.02),
+            REGIONAL_LENGTH
+        );
+        assert!((curved_length(MAX_REGIONAL_LENGTH, 0.04, -0.004) - 50.0).abs() < 1e-9);
+        assert_eq!(curved_length(40.0, 0.04, 1e-5), 40.0);
+        assert_eq!(curved_length(40.0, 0.04, 0.0), 40.0);
+        assert_eq!(curved_length(40.0, 0.04, f64::NAN), 40.0);
     }
 }

@@ -275,6 +275,7 @@ fn gain_spread_variance_is_the_end_profiles_spread_squared_over_twelve() {
                 after_shadow: false,
                 slope: f64::NAN,
                 slope_var: 0.0,
+                slope_z: 0.0,
                 tilt_var: 0.0,
             })
             .collect()
