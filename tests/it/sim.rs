@@ -268,8 +268,9 @@ fn recon_of_a_recorded_dive_over_a_rough_bed_stays_near_the_truth() {
             bathyplan::lakebed::Lakebed::PaperSite,
             "paper-site",
             "[10,25],\"end\":[90,25]",
-            // Measured 0.65 / 1.68 / 1.68 m (recon10b's gain fits weighed by the relief they
-            // would need: was 0.70 / 1.86 / 1.87).
+            // Measured 0.65 / 1.69 / 1.69 m (recon11b's depression term: 1.68 / 1.68;
+            // recon10b's gain fits weighed by the relief they would need: was 0.70 / 1.86 /
+            // 1.87).
             [1.0, 2.0, 1.9],
             // 0.92 measured (0.93 before recon10b: its smaller gains leave the far range less
             // spread; 0.94 with the undetermined gain's spread, recon4's tilt variance 0.90;
@@ -280,8 +281,10 @@ fn recon_of_a_recorded_dive_over_a_rough_bed_stays_near_the_truth() {
             bathyplan::lakebed::Lakebed::built_in("ridge").unwrap(),
             "ridge",
             "[40,5],\"end\":[40,45]",
-            // Measured 0.43 / 0.45 / 0.60 m (recon7b's rigid regional slope where the DVL tilt
-            // holds: was 0.28 / 0.49 / 0.73, the near track a little worse, the far better).
+            // Measured 0.32 / 0.40 / 0.60 m (recon11b: the fusion's depression term with the
+            // regional slope held rigid only as far as the DVL's cross-track curvature allows;
+            // was 0.43 / 0.43 / 0.55, the far side beyond the delivered 20 m a little worse.
+            // recon7b's rigid regional slope where the DVL tilt holds: was 0.28 / 0.49 / 0.73).
             [0.45, 1.15, 1.4],
             // 0.99 measured (recon7b; 1.00 recon4, was 0.96).
             0.97,

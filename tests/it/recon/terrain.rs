@@ -512,25 +512,34 @@ fn terrain_report() {
 /// weighed by a Cauchy tail at that relief (such fits are relief, one-sided, and bend the far
 /// range ~17 m per unit log gain): channels 0.85 → 0.82 with its far bias +0.29 → +0.22,
 /// gentle 1.12 → 1.06, moderate 0.80 → 0.77, rugged 0.70 → 0.69 (its 20–30 m bias −0.11 →
-/// −0.13), planes identical.
+/// −0.13), planes identical. `recon11b`: the fusion takes each shading slope as read at an
+/// assumed depression (off by the bed's departure from it, weighed by how far the DVL has
+/// determined the tilt) and holds the regional slope rigid only as far as the DVL's cross-track
+/// curvature allows: planes 5–15° 0.13–0.25 → 0.08–0.09 with every band within 0.05 m,
+/// plane-25 0.46 → 0.29 (−6.09 → −3.91 m at 20–30 m), channels 0.82 → 0.81, mixed 0.62 → 0.61,
+/// the rest identical.
 pub const BOUNDS: [(&str, f64, f64, f64, f64); 11] = [
     // 0.10 m absolute (0.12 before the cross-ping average; checked < 0.2 below) / bias 0.01 /
     // 100 %.
     ("plane-0", f64::INFINITY, 0.2, 0.9, 1.0),
-    // 0.13 (0.12-0.13; recon7b 0.14, recon6 0.18) / 0.12 (was 0.17) / 100 %.
-    ("plane-5", 0.18, 0.16, 0.9, 1.0),
-    // 0.21 (0.21-0.22; recon6 0.27) / 0.14 (was 0.25) / 99-100 %.
-    ("plane-10", 0.25, 0.18, 0.95, 1.0),
-    // 0.25 (0.25; recon6 0.33) / 0.19 at 20-30 m (was 0.35 at 15-20 m) / 99 %.
-    ("plane-15", 0.3, 0.25, 0.95, 1.0),
-    // 0.46 / −6.09 at 20-30 m, −1.25 at 15-20 m (not met) / 100 % in every band. Scored only
+    // 0.09 (0.08-0.09; recon10b 0.13, recon6 0.18) / 0.05 (was 0.12) / 100 %.
+    ("plane-5", 0.12, 0.1, 0.9, 1.0),
+    // 0.08 (0.08; recon10b 0.21, recon6 0.27) / 0.04 (was 0.14) / 100 %.
+    ("plane-10", 0.11, 0.1, 0.95, 1.0),
+    // 0.09 (0.08-0.09; recon10b 0.25) / 0.03 (was 0.19 at 20-30 m, where its down- and
+    // up-slope sides read −1.68 / +1.52 m; now −0.19 / +0.15) / 99 %.
+    ("plane-15", 0.12, 0.1, 0.95, 1.0),
+    // 0.29 (0.26-0.31; recon10b 0.46) / −3.91 at 20-30 m, −0.77 at 15-20 m (not met; were
+    // −6.09 / −1.25) / 100 % in every band. Scored only
     // where the bed lies below the sonar (at 8 m altitude the up-slope side rises above it
     // beyond ~17 m, which the simulator's sonar cannot render): counting those points too, as
     // before, the up-slope side's error there (+2 to +5 m) hid the down-slope side's (−6 m) in
-    // a pooled +0.66 m. Both sides read the 25° tilt flatter than it is (the depression clamp,
-    // the 10° Wiener shrink; recon8a: a clamp about the DVL plane fixes planes but breaks the
-    // ridge and paper-site recordings, whose flanks the DVL cannot tell from a plane).
-    ("plane-25", 0.52, 6.6, 0.95, 1.0),
+    // a pooled +0.66 m. Both sides still read the 25° tilt flatter than it is far out: the
+    // fusion's depression term is first order and the far range is ~10 m off the clamped
+    // reference there; expanding it about the DVL plane instead fixes 20-30 m but breaks the
+    // simulator's ridge (recon11b; recon8a: so does a clamp about the DVL plane), whose flank
+    // the DVL's footprints cannot tell from a plane farther out than their curvature shows.
+    ("plane-25", 0.34, 4.4, 0.95, 1.0),
     // 1.06 (1.03-1.12; recon8b 1.12, recon7b 1.21, was 1.51) / 0.01 / 100 %: 0.16 m against a
     // flat guess of 0.15 m.
     ("fractal-gentle", 1.15, 0.2, 0.9, 1.0),
@@ -538,11 +547,11 @@ pub const BOUNDS: [(&str, f64, f64, f64, f64); 11] = [
     ("fractal-moderate", 0.83, 0.2, 0.94, 1.0),
     // 0.69 (0.63-0.76; was 1.01) / 0.13 / 92 % (was 87 %).
     ("fractal-rugged", 0.76, 0.2, 0.9, 1.0),
-    // 0.82 (0.60-1.12; recon6 0.85, was 1.08) / 0.22 (0.29 before recon10b, was 0.50) / 90 %.
+    // 0.81 (0.59-1.12; recon6 0.85, was 1.08) / 0.21 (0.29 before recon10b, was 0.50) / 90 %.
     ("channels", 0.88, 0.3, 0.88, 1.0),
     // 0.72 (0.67-0.75; was 0.93) / 0.01 / 96 %.
     ("terraces", 0.78, 0.2, 0.9, 1.0),
-    // 0.62 (0.55-0.81; was 0.97) / 0.08 / 96 %.
+    // 0.61 (0.53-0.80; was 0.97) / 0.07 / 97 %.
     ("mixed", 0.68, 0.2, 0.93, 1.0),
 ];
 
