@@ -14,7 +14,10 @@
 //! then an integrated OU process) and a regional slope `g` (also OU, spread `σ_g`, but
 //! correlated over [`REGIONAL_LENGTH`]: a slope seen at the anchors is carried a few tens of
 //! metres, not to infinity — a ridge's flank is not a plane; up to [`MAX_REGIONAL_LENGTH`]
-//! where the DVL's cross-track tilt has held along the track, see [`regional_length`]).
+//! where the DVL's cross-track tilt has held along the track, see [`regional_length`], and
+//! no farther than the DVL's cross-track curvature allows, see [`curved_length`]).
+//! A shading slope measures `s + g`, less `a·z` where it was read at an assumed depression
+//! the bed may lie off ([`Obs::slope_z`]); an anchor measures `z`.
 
 /// Correlation length of the regional slope along a profile, m.
 pub const REGIONAL_LENGTH: f64 = 15.0;
