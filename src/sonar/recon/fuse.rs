@@ -1,6 +1,7 @@
 //! Fusion of one side's profile: the shading slopes, the absolute anchors (nadir, DVL beam
-//! footprints) and a prior of how beds vary, by a Kalman filter and Rauch–Tung–Striebel
-//! smoother along ground range.
+//! footprints) and a prior of how beds vary, by a Kalman filter and fixed-interval smoother
+//! along ground range (the backward pass in the modified Bryson–Frazier form, see
+//! [`Smoother::run`]).
 //!
 //! Why: integrating shading slopes open loop carries every slope error (reflectivity, beam
 //! pattern, speckle) outward, and far from the track those errors outgrow the relief itself.

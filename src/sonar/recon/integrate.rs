@@ -37,6 +37,9 @@ struct Pass<'a> {
     sin_cone: f64,
     /// Weight of the depression term of the slopes given to the fusion (see `step`).
     depression_term: f64,
+    /// The profile goes to the fusion (the final pass), which needs each slope's noise and
+    /// depression term; a calibration pass needs only the depths.
+    fusion: bool,
     tan_max: f64,
     /// Depressions (as tan β) beyond which the facing limit is steeper than `tan_max`
     /// (`face_limit` is its own inverse): from here in the limit must be worked out.
@@ -77,7 +80,7 @@ struct Pass<'a> {
 }
 
 impl<'a> Pass<'a> {
-    fn new(r: &'a Reconstructor, si: usize, g: &PingGeom, gain: f64) -> Self {
+    fn new(r: &'a Reconstructor, si: usize, g: &PingGeom, gain: f64, fusion: bool) -> Self {
         let cfg = &r.cfg;
         let ti = r.table_of(si);
         let pat = &r.patterns[ti];
@@ -98,6 +101,7 @@ impl<'a> Pass<'a> {
             floor: cfg.pattern_floor * pat.peak(),
             sin_cone: cfg.nadir_cone_deg.to_radians().sin(),
             depression_term: r.depression_term,
+            fusion,
             tan_max: cfg.max_slope_deg.to_radians().tan(),
             face_from: face_limit(cfg.max_slope_deg.to_radians().tan()),
             max_u: if cfg.max_ground_range > 0.0 {
@@ -241,7 +245,7 @@ impl<'a> Pass<'a> {
                     // it is weighed by how far the DVL has determined the tilt: elsewhere
                     // nothing pins that direction (everywhere, the simulator's paper site
                     // went from 1.68 to 2.06 m at 10–20 m).
-                    if self.depression_term > 0.0 {
+                    if self.fusion && self.depression_term > 0.0 {
                         let a = self.depression_term * (1.0 + gam) * (1.0 + t_raw * t_raw) / uu;
                         m_slope -= a * (v_ref - g.v0);
                         m_z = -a / g.cos_p;
@@ -262,7 +266,7 @@ impl<'a> Pass<'a> {
             self.done = true;
             return;
         }
-        let m_var = if m_slope.is_finite() {
+        let m_var = if self.fusion && m_slope.is_finite() {
             // The slope's noise: white speckle over the smoothing window, and as white
             // noise per ground step `du` the coherent reflectivity error (its variance
             // times 2L/du) and the model error. The model error follows the bed's height
@@ -303,23 +307,19 @@ impl<'a> Pass<'a> {
 }
 
 impl Reconstructor {
-    /// Integrate side `si` outward from the nadir anchor into `self.prof[si]`, the shading
-    /// divided by `gain`. `count`: record sample statistics (the final pass only).
-    pub(super) fn integrate_pass(&mut self, si: usize, g: &PingGeom, gain: f64, count: bool) {
+    /// A gain calibration pass: integrate side `si` outward from the nadir anchor into
+    /// `self.prof[si]`, the shading divided by `gain`. Only its depths are read (the slopes'
+    /// noise and depression term, which the fusion of the final pass needs, are not worked
+    /// out), and its samples are not counted in the statistics.
+    pub(super) fn calibration_pass(&mut self, si: usize, g: &PingGeom, gain: f64) {
         let mut prof = std::mem::take(&mut self.prof[si]);
         prof.clear();
-        let mut p = Pass::new(self, si, g, gain);
+        let mut p = Pass::new(self, si, g, gain, false);
         for k in 0..p.dec.len() {
             p.step(k, &mut prof);
             if p.done {
                 break;
             }
-        }
-        let (water, shadow, beyond) = (p.water, p.shadow, p.beyond);
-        if count {
-            self.stats.samples_water_column += water;
-            self.stats.samples_shadow += shadow;
-            self.stats.samples_beyond_range += beyond;
         }
         self.prof[si] = prof;
     }
@@ -331,8 +331,8 @@ impl Reconstructor {
         p0.clear();
         p1.clear();
         let (mut a, mut b) = (
-            Pass::new(self, 0, g, gains[0]),
-            Pass::new(self, 1, g, gains[1]),
+            Pass::new(self, 0, g, gains[0], true),
+            Pass::new(self, 1, g, gains[1], true),
         );
         let n = a.dec.len().max(b.dec.len());
         for k in 0..n {

@@ -40,7 +40,8 @@ impl Reconstructor {
                 .filter(|a| a.side == side && a.ground_range > 0.0 && a.depth.is_finite())
                 .min_by(|a, b| a.ground_range.total_cmp(&b.ground_range))
         };
-        let cross = match (foot(Side::Port), foot(Side::Starboard)) {
+        let feet = (foot(Side::Port), foot(Side::Starboard));
+        let cross = match feet {
             (Some(p), Some(q)) => {
                 let base = p.ground_range + q.ground_range;
                 Some(((q.depth - p.depth) / base, base))
@@ -49,11 +50,9 @@ impl Reconstructor {
         };
         self.relief
             .push(g.sx, g.sy, g.sz + g.v0 * g.cos_p, cross, g.stbd);
-        if let (Some(p), Some(q), Some(h)) = (
-            foot(Side::Port),
-            foot(Side::Starboard),
-            pose.altitude.filter(|h| h.is_finite() && *h > 0.0),
-        ) {
+        if let ((Some(p), Some(q)), Some(h)) =
+            (feet, pose.altitude.filter(|h| h.is_finite() && *h > 0.0))
+        {
             self.relief
                 .push_curvature(cross_curvature(p, q, pose.depth + h));
         }
@@ -117,7 +116,7 @@ impl Reconstructor {
             if let Some(far) = mine().max_by(|a, b| a.ground_range.total_cmp(&b.ground_range)) {
                 // The first (linearised) pass only: its depth is monotonic in the gain.
                 let miss = |me: &mut Self, gain: f64| {
-                    me.integrate_pass(si, g, gain, false);
+                    me.calibration_pass(si, g, gain);
                     me.profile_depth_at(si, g, far.ground_range)
                         .map(|z| z - far.depth)
                 };
@@ -156,7 +155,7 @@ impl Reconstructor {
                             ou_increment_var(prior, far.ground_range) + far.std * far.std + var0;
                         let pg = self.cfg.gain_log_std.powi(2);
                         let k = pg / (pg + relief / (sens * sens).max(1e-12))
-                            * relief_tail(m_one, relief, self.relief.tilt_determined(g.stbd));
+                            * relief_tail(m_one, relief, determined);
                         gains[si] = (k * fit).exp();
                         self.last_cal[si] = GainCalibration::Calibrated {
                             log_gain: k * fit,
@@ -578,8 +577,9 @@ fn relief_tail(miss: f64, relief: f64, determined: f64) -> f64 {
     d + (1.0 - d) / (1.0 + miss * miss / relief)
 }
 
-/// The bed's curvature across the track (1/m, positive: falling away to both sides, a crest) from the DVL's
-/// port and starboard footprints `p`, `q` and its mean depth over its four beams `mean4`
+/// The bed's curvature across the track (1/m, positive: falling away to both sides, a
+/// crest) from the DVL's port and starboard footprints `p`, `q` and its mean depth over its
+/// four beams `mean4`
 /// (the altitude of a 4-beam DVL is the mean of its vertical ranges): the fore and aft
 /// beams' mean `z_fa = (4·mean4 − z_p − z_q)/2` is the depth at the track (a bed's along-track
 /// slope cancels between them), and `z(x) = z_fa + c·x + κx²/2` through the three gives

@@ -179,6 +179,10 @@ pub fn flown(bed: &Lakebed, seed: u64, flight: Flight, cfg: &ReconConfig) -> Flo
     // Analysis: `DIAG_PRELEARN` flies one line over a level bed 1 km away first (the beam
     // pattern and range gain learned on flat ground), its points discarded.
     let pre = usize::from(std::env::var("DIAG_PRELEARN").is_ok());
+    // Analysis: `DIAG_ECHO=t_us` (below), read once, not per ping.
+    let echo_at = std::env::var("DIAG_ECHO")
+        .ok()
+        .and_then(|v| v.parse::<u64>().ok());
     let flat_bed = Lakebed::Flat {
         depth: bed.depth(cx, cy).unwrap_or(10.0),
     };
@@ -224,11 +228,7 @@ pub fn flown(bed: &Lakebed, seed: u64, flight: Flight, cfg: &ReconConfig) -> Flo
             };
             // Analysis: `DIAG_ECHO=t_us`: that ping's noise-free starboard echo over the flat
             // bed at the nadir depth, per slant range (what the shading inversion should read).
-            if std::env::var("DIAG_ECHO")
-                .ok()
-                .and_then(|v| v.parse::<u64>().ok())
-                == Some(t)
-            {
+            if echo_at == Some(t) {
                 let a = sonar.echo(&vp, bed, 1.0);
                 let flat = Lakebed::Flat { depth: z };
                 let b = sonar.echo(&vp, &flat, 1.0);
@@ -608,6 +608,18 @@ fn side_bias(samples: &[[f64; 6]], lo: f64, hi: f64, side: f64) -> f64 {
     v.iter().sum::<f64>() / v.len().max(1) as f64
 }
 
+/// `label`, then the port and starboard bias in every band (`side_bias`).
+fn side_bias_line(label: &str, samples: &[[f64; 6]]) -> String {
+    let mut line = format!("{label}, port | stbd:");
+    for (sd, sep) in [(-1.0, ""), (1.0, " |")] {
+        line += sep;
+        for &(lo, hi) in &BANDS {
+            line += &format!(" {:+.2}", side_bias(samples, lo, hi, sd));
+        }
+    }
+    line
+}
+
 /// Per band the RMSE over the flat guess's, and the all-points ratio (a NaN band: no
 /// relief there, e.g. the level plane).
 fn band_ratios(name: &str, e: &BandErrors) -> String {
@@ -662,15 +674,10 @@ fn terrain_diag() {
         eprintln!("{}", band_ratios(name, pooled));
         for (k, e) in per.iter().enumerate() {
             eprintln!("{}", row(&format!("  seed {}", k + 1), e));
-            // Per side (port | starboard) bias by band.
-            let mut line = format!("  seed {} bias by band, port | stbd:", k + 1);
-            for (sd, name) in [(-1.0, ""), (1.0, " |")] {
-                line += name;
-                for &(lo, hi) in &BANDS {
-                    line += &format!(" {:+.2}", side_bias(&e.samples, lo, hi, sd));
-                }
-            }
-            eprintln!("{line}");
+            eprintln!(
+                "{}",
+                side_bias_line(&format!("  seed {} bias by band", k + 1), &e.samples)
+            );
             // The same by line (the first and second half of the flight's pings).
             let (t0, t1) = e
                 .samples
@@ -686,14 +693,7 @@ fn terrain_diag() {
                     .filter(|s| (s[5] < mid) == first)
                     .copied()
                     .collect();
-                let mut line = format!("    line {ln}, port | stbd:");
-                for (sd, name) in [(-1.0, ""), (1.0, " |")] {
-                    line += name;
-                    for &(lo, hi) in &BANDS {
-                        line += &format!(" {:+.2}", side_bias(&part, lo, hi, sd));
-                    }
-                }
-                eprintln!("{line}");
+                eprintln!("{}", side_bias_line(&format!("    line {ln}"), &part));
             }
             // `DIAG_DUMP=seed,fraction,side`: one ping's points (range, depth − nadir, error).
             if let Ok(d) = std::env::var("DIAG_DUMP") {
